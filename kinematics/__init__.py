@@ -1,0 +1,49 @@
+"""Rigid-body kinematics from point data: chapter 8 of Angeles, *Fundamentals of Robotic
+Mechanical Systems*, as pure functions on numpy arrays (no UI).
+
+Start with :func:`analyze`; the building blocks are in :mod:`kinematics.matrices`,
+:mod:`kinematics.velocity`, :mod:`kinematics.acceleration`, :mod:`kinematics.screw`,
+:mod:`kinematics.bodyset`, :mod:`kinematics.wrench` and :mod:`kinematics.spherical`; exact
+input and display in :mod:`kinematics.exact` and :mod:`kinematics.symbolic`.
+"""
+
+from kinematics.acceleration import (
+    acceleration_compatibility_residual,
+    omega_dot_robust,
+    omega_dot_trace,
+)
+from kinematics.analysis import analyze
+from kinematics.errors import (
+    CollinearPointsError,
+    ExpressionError,
+    FormulationSingularError,
+    InputError,
+    KinematicsError,
+)
+from kinematics.results import Analysis, Compatibility, PairCheck, ScrewAxis, TraceForm
+from kinematics.screw import screw_axis
+from kinematics.velocity import omega_robust, omega_trace, velocity_compatibility_residual
+from kinematics.wrench import WrenchAnalysis, analyze_wrench
+
+__all__ = [
+    "Analysis",
+    "CollinearPointsError",
+    "Compatibility",
+    "ExpressionError",
+    "FormulationSingularError",
+    "InputError",
+    "KinematicsError",
+    "PairCheck",
+    "ScrewAxis",
+    "TraceForm",
+    "WrenchAnalysis",
+    "acceleration_compatibility_residual",
+    "analyze",
+    "analyze_wrench",
+    "omega_dot_robust",
+    "omega_dot_trace",
+    "omega_robust",
+    "omega_trace",
+    "screw_axis",
+    "velocity_compatibility_residual",
+]

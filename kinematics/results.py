@@ -1,0 +1,126 @@
+"""Result types of the analysis (frozen dataclasses); :func:`kinematics.analyze` builds them.
+
+The app and the command line both call :func:`analyze`; neither does any math of its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from kinematics.bodyset import MinSpeedSet
+
+
+@dataclass(frozen=True)
+class PairCheck:
+    """Rigidity of one pair of points (Example 8.2.1 a/b reasoning).
+
+    ``along_i`` / ``along_j`` are the components of the two points' velocities (or
+    accelerations) along the unit vector from P_i to P_j. For velocities a rigid body needs
+    them equal; for accelerations it needs ``along_j - along_i == required``, with
+    ``required = -‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖``. ``mismatch`` is the violation divided by the
+    data's own scale (dimensionless); ``agrees`` compares it with the tolerance.
+    """
+
+    i: int
+    j: int
+    along_i: float
+    along_j: float
+    required: float
+    mismatch: float
+    agrees: bool
+
+
+@dataclass(frozen=True)
+class Compatibility:
+    """Verdict of a compatibility test (Thm 8.2.2 / eq. 8.28) with its diagnosis."""
+
+    compatible: bool
+    residual: float
+    """Dimensionless: ‖PᵀṖ + ṖᵀP‖_F / (2‖P‖_F‖Ṗ‖_F) (8.15), or the analogue of (8.28)."""
+    conditions: np.ndarray
+    """The n×n matrix of (8.15) / (8.28), divided by the same scale."""
+    trace_residual: float
+    """Dimensionless |tr(PṖᵀ)| (8.16) or |tr(PP̈ᵀ + ṖṖᵀ)| (8.29): necessary, not sufficient."""
+    null_space_residual: float | None
+    """‖Ṗᵀω‖ / (‖Ṗ‖‖ω‖) (Thm 8.2.1) or ‖Wᵀω̇‖ / (‖W‖‖ω̇‖) (Thm 8.3.1); None without ω."""
+    pairs: tuple[PairCheck, ...]
+    mismatched_pairs: tuple[PairCheck, ...]
+    tolerance: float
+    messages: tuple[str, ...]
+    """One plain-words sentence per failing pair (empty when compatible)."""
+
+
+@dataclass(frozen=True)
+class TraceForm:
+    """The trace formulation D ω = vect(Ṗ) (8.9–8.12) and D ω̇ = vect(W) (8.26–8.27).
+
+    Only defined for exactly three points. ``singular`` is judged scale-free by the
+    reciprocal condition number ``rcond`` of D.
+    """
+
+    applicable: bool
+    singular: bool
+    rcond: float
+    reason: str | None
+    omega: np.ndarray | None
+    omega_dot: np.ndarray | None
+
+
+@dataclass(frozen=True)
+class ScrewAxis:
+    """Instantaneous screw axis (Sect. 3.4, eq. 3.70), from ω and the centroid's velocity."""
+
+    direction: np.ndarray
+    """Unit vector ω/‖ω‖."""
+    point: np.ndarray
+    """The point of the axis nearest the origin."""
+    pitch: float
+    """ω·ċ / ‖ω‖² (a length)."""
+    min_speed: float
+    """|pitch|·‖ω‖: the speed of the points on the axis."""
+    axis_velocity: np.ndarray
+    """pitch·ω: the velocity of every point of the axis."""
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Everything the chapter computes from one set of point data."""
+
+    n_points: int
+    points: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray | None
+    centroid: np.ndarray
+    centroid_velocity: np.ndarray
+    centroid_acceleration: np.ndarray | None
+    collinear: bool
+    """Points collinear or coincident: J singular, ω not determined."""
+    omega: np.ndarray | None
+    """Robust form (8.20); the least-squares rigid fit when n > 3 or the data are incompatible."""
+    omega_is_fit: bool
+    """True when ``omega`` is only the best rigid fit (velocity data incompatible)."""
+    omega_zero: bool
+    """ω = 0 to within tolerance: pure translation or rest, no screw axis."""
+    velocity: Compatibility
+    trace_form: TraceForm
+    screw_axis: ScrewAxis | None
+    min_speed_set: "MinSpeedSet | None"
+    omega_dot: np.ndarray | None
+    """Robust form (8.33); None without accelerations or when ω is undetermined."""
+    acceleration: Compatibility | None
+    fixed_point: np.ndarray | None
+    """Spherical motion (Exercise 8.6): the point held fixed, if one was given."""
+    spherical: Compatibility | None
+    """Compatibility with the fixed point (Exercise 8.6), if one was given."""
+    tolerance: float
+    warnings: tuple[str, ...] = field(default=())
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (the ``--json`` output of the command line)."""
+        from kinematics.report import analysis_to_json
+
+        return analysis_to_json(self)
