@@ -135,7 +135,7 @@ def analyze(
     if not isinstance(tol, (int, float)) or not np.isfinite(tol) or not 0 < tol < 1:
         raise InputError(f"expected a tolerance between 0 and 1, got {tol!r}", "tol")
     p = as_point_array(points, "points")
-    v = as_point_array(velocities, "velocities")
+    v = as_point_array(velocities, "velocities", min_points=1)
     if p.ndim != 2:
         raise InputError(f"expected shape (n, 3), got {p.shape}", "points")
     n = p.shape[0]
@@ -145,7 +145,7 @@ def analyze(
                          "velocities")
     a = None
     if accelerations is not None:
-        a = as_point_array(accelerations, "accelerations")
+        a = as_point_array(accelerations, "accelerations", min_points=1)
         if a.shape != p.shape:
             raise InputError(f"expected {n} accelerations (one per point), got {a.shape[0]}"
                              if a.ndim == 2 else f"expected shape {p.shape}, got {a.shape}",

@@ -49,9 +49,12 @@ def rcond_frobenius(A: np.ndarray) -> np.ndarray:
     r0, r1, r2 = A[..., 0, :], A[..., 1, :], A[..., 2, :]
     adj = np.stack([np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1)], axis=-2)
     det = np.sum(r0 * adj[..., 0, :], axis=-1)
-    denom = np.linalg.norm(A, axis=(-2, -1)) * np.linalg.norm(adj, axis=(-2, -1))
+    n_a = np.linalg.norm(A, axis=(-2, -1))
+    n_adj = np.linalg.norm(adj, axis=(-2, -1))
+    # ‖adj A‖ ≈ σ₁σ₂: when it is at round-off level A has rank ≤ 1 and det/adj means nothing.
+    rank_le_1 = n_adj <= 1e-12 * n_a**2
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(denom > 0, 3.0 * np.abs(det) / denom, 0.0)
+        return np.where(rank_le_1 | (n_a == 0), 0.0, 3.0 * np.abs(det) / (n_a * n_adj))
 
 
 def _check_pair(points: object, velocities: object, names: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
