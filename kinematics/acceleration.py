@@ -9,23 +9,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinematics.errors import CollinearPointsError, FormulationSingularError, InputError
+from kinematics.errors import FormulationSingularError, InputError
 from kinematics.matrices import (
     D_matrix,
-    J_matrix,
     P_matrix,
-    R_matrix,
     as_point_array,
+    cross,
     cross_product_matrix,
     solve3,
     vect,
 )
 from kinematics.velocity import (
-    COLLINEAR_TOL,
     COMPATIBILITY_TOL,
     TRACE_SINGULAR_TOL,
-    collinearity,
+    _raise_if_collinear,
+    blockwise,
+    _robust_solve,
     rcond_frobenius,
+    sum_cross,
     trace_singularity_reason,
 )
 
@@ -47,18 +48,22 @@ def W_matrix(P: np.ndarray, P_ddot: np.ndarray, omega: np.ndarray) -> np.ndarray
     return P_ddot - Omega @ Omega @ P
 
 
+def _omega_dot_block(p: np.ndarray, a: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r = p - p.mean(axis=-2, keepdims=True)
+    w_b = np.broadcast_to(w[..., None, :], r.shape)
+    w_cols = (a - a.mean(axis=-2, keepdims=True)) - cross(w_b, cross(w_b, r))
+    return _robust_solve(r, sum_cross(r, w_cols))
+
+
 def omega_dot_robust(points: object, accelerations: object, omega: object) -> np.ndarray:
-    """ω̇ = 2 J⁻¹ vect(P̈ Pᵀ − Ω² R) (8.31–8.33); least squares for n > 3. Batches allowed."""
+    """ω̇ = 2 J⁻¹ vect(P̈ Pᵀ − Ω² R) (8.31–8.33); least squares for n > 3. Batches allowed.
+
+    Uses 2 vect(P̈Pᵀ − Ω²R) = 2 vect(W Pᵀ) = Σ (p_i − c) × w_i, w_i the columns of W (8.24b).
+    """
     p, a, w = _inputs(points, accelerations, omega)
-    P = P_matrix(p)
-    if np.any(collinearity(P) < COLLINEAR_TOL):
-        raise CollinearPointsError(
-            "the points are collinear or coincident: J is singular and ω̇ is not determined"
-        )
-    R = R_matrix(P)
-    Omega = cross_product_matrix(w)
-    rhs = 2.0 * vect(P_matrix(a) @ np.swapaxes(P, -1, -2) - Omega @ Omega @ R)
-    omega_dot, _ = solve3(J_matrix(R), rhs)
+    w = np.broadcast_to(w, p.shape[:-2] + (3,))
+    omega_dot, spread = blockwise(_omega_dot_block, p, a, w)
+    _raise_if_collinear(spread, "ω̇")
     return omega_dot
 
 

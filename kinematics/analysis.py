@@ -9,28 +9,22 @@ and returns one frozen :class:`Analysis`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from kinematics.acceleration import W_matrix
+from kinematics import vec3 as v3
+
 from kinematics.errors import InputError
 from kinematics.matrices import (
-    D_matrix,
-    J_matrix,
     P_matrix,
-    R_matrix,
     as_point_array,
-    cross_product_matrix,
-    solve3,
-    vect,
 )
 from kinematics.results import Analysis, Compatibility, PairCheck, ScrewAxis, TraceForm
-from kinematics.screw import screw_axis
 from kinematics.velocity import (
     COLLINEAR_TOL,
     COMPATIBILITY_TOL,
     TRACE_SINGULAR_TOL,
-    collinearity,
-    rcond_frobenius,
     trace_singularity_reason,
 )
 
@@ -54,36 +48,38 @@ def fmt(x: float) -> str:
     return text.replace("-", "−")
 
 
-def _norm(A: np.ndarray) -> float:
-    return float(np.sqrt(np.sum(A * A)))
-
-
 def _pair_checks(
-    p: np.ndarray,
-    values: np.ndarray,
-    required: np.ndarray,
+    p: list[list[float]],
+    values: list[list[float]],
+    required: list[float] | None,
     scale: float,
     tol: float,
 ) -> tuple[PairCheck, ...]:
-    """Components of ``values`` along each line P_iP_j against the difference rigidity requires."""
-    n = p.shape[0]
-    i_idx, j_idx = np.triu_indices(n, 1)
-    d = p[j_idx] - p[i_idx]
-    length = np.sqrt(np.sum(d * d, axis=1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(length[:, None] > 0, d / length[:, None], 0.0)
-    along_i = np.sum(u * values[i_idx], axis=1)
-    along_j = np.sum(u * values[j_idx], axis=1)
-    violation = np.abs(along_j - along_i - required)
-    mismatch = violation / scale if scale > 0 else np.zeros_like(violation)
-    return tuple(
-        PairCheck(int(i), int(j), float(ai), float(aj), float(rq), float(m), bool(m <= tol))
-        for i, j, ai, aj, rq, m in zip(i_idx, j_idx, along_i, along_j, required, mismatch)
-    )
+    """Components of ``values`` along each line P_iP_j against the difference rigidity requires
+    (``required`` per pair in the order i < j; ``None`` means 0 for every pair)."""
+    checks = []
+    n = len(p)
+    inv_scale = 1.0 / scale if scale > 0 else 0.0
+    k = 0
+    for i in range(n):
+        pi0, pi1, pi2 = p[i]
+        vi0, vi1, vi2 = values[i]
+        for j in range(i + 1, n):
+            d0, d1, d2 = p[j][0] - pi0, p[j][1] - pi1, p[j][2] - pi2
+            length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            inv = 1.0 / length if length > 0 else 0.0
+            vj0, vj1, vj2 = values[j]
+            along_i = (d0 * vi0 + d1 * vi1 + d2 * vi2) * inv
+            along_j = (d0 * vj0 + d1 * vj1 + d2 * vj2) * inv
+            need = 0.0 if required is None else required[k]
+            mismatch = abs(along_j - along_i - need) * inv_scale
+            checks.append(PairCheck(i, j, along_i, along_j, need, mismatch, mismatch <= tol))
+            k += 1
+    return tuple(checks)
 
 
 def _compatibility(
-    S: np.ndarray,
+    S: list[list[float]],
     scale: float,
     pairs: tuple[PairCheck, ...],
     trace_value: float,
@@ -91,7 +87,9 @@ def _compatibility(
     tol: float,
     message: "callable",
 ) -> Compatibility:
-    residual = _norm(S) / scale if scale > 0 else 0.0
+    S_arr = np.array(S)
+    norm_S = math.sqrt(float(np.vdot(S_arr, S_arr)))
+    residual = norm_S / scale if scale > 0 else 0.0
     compatible = residual <= tol
     mismatched = tuple(pc for pc in pairs if not pc.agrees)
     if compatible:
@@ -101,7 +99,7 @@ def _compatibility(
     return Compatibility(
         compatible=compatible,
         residual=residual,
-        conditions=S / scale if scale > 0 else np.zeros_like(S),
+        conditions=S_arr * (1.0 / scale) if scale > 0 else np.zeros_like(S_arr),
         trace_residual=abs(trace_value) / scale if scale > 0 else 0.0,
         null_space_residual=null_space_residual,
         pairs=pairs,
@@ -157,26 +155,28 @@ def analyze(
     sub = [lab[1:] if lab.startswith("P") and lab[1:].isdigit() else f"({lab})" for lab in labels]
 
     warnings: list[str] = []
-    c, c_dot = p.mean(axis=0), v.mean(axis=0)
-    P, P_dot = (p - c).T, (v - c_dot).T
-    nP, nPd, nV = _norm(P), _norm(P_dot), _norm(v)
-    if nPd <= tol * nV:  # relative velocities at round-off level: a translation
-        nPd_eff = 0.0
-    else:
-        nPd_eff = nPd
+    pl, vl = p.tolist(), v.tolist()
+    c, c_dot = v3.mean(pl), v3.mean(vl)
+    r = [v3.sub(x, c) for x in pl]  # columns of P (8.4)
+    rd = [v3.sub(x, c_dot) for x in vl]  # columns of Ṗ (8.5)
+    nP2, nPd2, nV2 = v3.sumsq(r), v3.sumsq(rd), v3.sumsq(vl)
+    nP, nPd, nV = math.sqrt(nP2), math.sqrt(nPd2), math.sqrt(nV2)
+    # Relative velocities at round-off level of the speeds themselves: a translation.
+    nPd_eff = 0.0 if nPd <= tol * nV else nPd
 
     # --- Velocity compatibility (Thm 8.2.2, 8.2.3) and the pair diagnosis (Example 8.2.1) ---
-    PtPd = P.T @ P_dot
-    S_v = PtPd + PtPd.T
-    rel_speed_rms = nPd_eff / np.sqrt(n)
-    v_pairs = _pair_checks(p, v, np.zeros(n * (n - 1) // 2), rel_speed_rms, tol)
+    K = v3.gram(r, rd)  # PᵀṖ
+    S_v = [[K[i][j] + K[j][i] for j in range(n)] for i in range(n)]  # (8.15)
+    rel_speed_rms = nPd_eff / math.sqrt(n)
+    v_pairs = _pair_checks(pl, vl, None, rel_speed_rms, tol)
 
-    # --- ω, robust form (8.18–8.20) ---
-    R = P @ P.T
-    J = J_matrix(R)
-    spread = float(collinearity(P))
+    # --- ω, robust form (8.18–8.20): J ω = Σ r_i × ṙ_i = 2 vect(Ṗ Pᵀ) ---
+    J = v3.inertia(r)  # (8.19b)
+    half_tr_J = nP2
+    det_J = v3.dot(J[0], v3.cross(J[1], J[2]))
+    spread = math.sqrt(max(det_J / half_tr_J**3, 0.0)) if half_tr_J > 0 else 0.0
     collinear = spread < COLLINEAR_TOL
-    omega = None
+    omega_t: tuple[float, float, float] | None = None
     omega_zero = False
     if collinear:
         what = "coincide" if nP == 0 else "are collinear"
@@ -187,41 +187,51 @@ def analyze(
             warnings.append(f"The points are nearly collinear (spread ratio {fmt(spread)}): "
                             "ω is poorly determined by these data.")
         if nPd_eff == 0.0:
-            omega = np.zeros(3)
+            omega_t = (0.0, 0.0, 0.0)
         else:
-            omega, _ = solve3(J, 2.0 * vect(P_dot @ P.T))
-        if float(np.sqrt(omega @ omega)) * nP <= tol * nV or nV == 0.0:
-            omega = np.zeros(3)
+            omega_t = v3.solve(J, v3.sum_cross(r, rd))[0]
+        if v3.norm(omega_t) * nP <= tol * nV or nV == 0.0:
+            omega_t = (0.0, 0.0, 0.0)
             omega_zero = True
             warnings.append("The body is at rest: every velocity is zero, so there is no screw axis."
                             if nV == 0.0 else
                             "ω = 0: a pure translation (every point has the same velocity), "
                             "so there is no screw axis.")
     null_v = None
-    if omega is not None and not omega_zero and nPd_eff > 0:
-        null_v = _norm(P_dot.T @ omega) / (nPd * float(np.sqrt(omega @ omega)))
+    if omega_t is not None and not omega_zero and nPd_eff > 0:  # Theorem 8.2.1: Ṗᵀω = 0
+        null_v = math.sqrt(v3.sum_dot_sq(rd, omega_t)) / (nPd * v3.norm(omega_t))
 
     velocity = _compatibility(
-        S_v, 2.0 * nP * nPd_eff, v_pairs, float(np.sum(P * P_dot)), null_v, tol,
+        S_v, 2.0 * nP * nPd_eff, v_pairs, sum(K[i][i] for i in range(n)), null_v, tol,
         lambda pc: (f"ṗ{sub[pc.i]} and ṗ{sub[pc.j]} have different components along "
                     f"{labels[pc.i]}{labels[pc.j]}: {fmt(pc.along_i)} vs {fmt(pc.along_j)}"),
     )
-    omega_is_fit = omega is not None and not velocity.compatible
+    omega_is_fit = omega_t is not None and not velocity.compatible
     if not velocity.compatible:
         warnings.append(
             f"The velocities are not compatible with a rigid motion (residual "
             f"{fmt(velocity.residual)}, tolerance {tol:g})"
-            + (": ω shown is the best rigid fit (least squares)." if omega is not None else ".")
+            + (": ω shown is the best rigid fit (least squares)." if omega_t is not None else ".")
         )
-    elif n > 3 and omega is not None:
+    elif n > 3 and omega_t is not None:
         warnings.append(f"With {n} points ω is the least-squares estimate (8.20 with J of all "
                         "points); the data fit it exactly.")
 
     # --- Screw axis (3.70) and the body's minimum-speed set ---
     axis: ScrewAxis | None = None
     min_set = None
-    if omega is not None and not omega_zero:
-        axis = screw_axis(omega, c, c_dot)
+    if omega_t is not None and not omega_zero:
+        w2 = v3.dot(omega_t, omega_t)
+        pitch = v3.dot(omega_t, c_dot) / w2
+        q = v3.add(c, v3.scale(1.0 / w2, v3.cross(omega_t, c_dot)))
+        point0 = v3.sub(q, v3.scale(v3.dot(q, omega_t) / w2, omega_t))
+        axis = ScrewAxis(
+            direction=np.array(omega_t) / math.sqrt(w2),
+            point=np.array(point0),
+            pitch=pitch,
+            min_speed=abs(pitch) * math.sqrt(w2),
+            axis_velocity=pitch * np.array(omega_t),
+        )
         if body is not None:
             from kinematics.bodyset import min_speed_set
 
@@ -229,37 +239,42 @@ def analyze(
                                     axis.point, axis.direction)
 
     # --- Accelerations (8.21–8.33) ---
-    omega_dot = None
+    omega_dot_t = None
     acceleration = None
-    W = None
+    w_cols = None
     if a is not None:
-        c_ddot = a.mean(axis=0)
-        P_ddot = (a - c_ddot).T
-        nPdd = _norm(P_ddot)
-        nPdd_eff = nPdd if nPdd > tol * _norm(a) else 0.0
-        PtA = P.T @ P_ddot
-        S_a = PtA + PtA.T + 2.0 * P_dot.T @ P_dot
+        al = a.tolist()
+        c_ddot = v3.mean(al)
+        rdd = [v3.sub(x, c_ddot) for x in al]  # columns of P̈ (8.22)
+        nPdd, nA = math.sqrt(v3.sumsq(rdd)), math.sqrt(v3.sumsq(al))
+        nPdd_eff = nPdd if nPdd > tol * nA else 0.0
+        Ka, Kv = v3.gram(r, rdd), v3.gram(rd, rd)  # PᵀP̈, ṖᵀṖ
+        S_a = [[Ka[i][j] + Ka[j][i] + 2.0 * Kv[i][j] for j in range(n)] for i in range(n)]
         # pair condition: u·(p̈_j − p̈_i) = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖
-        i_idx, j_idx = np.triu_indices(n, 1)
-        dv = v[j_idx] - v[i_idx]
-        length = np.sqrt(np.sum((p[j_idx] - p[i_idx]) ** 2, axis=1))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            required = np.where(length > 0, -np.sum(dv * dv, axis=1) / length, 0.0)
-        rms_r = nP / np.sqrt(n)
-        acc_scale = nPdd_eff / np.sqrt(n) + (rel_speed_rms**2 / rms_r if rms_r > 0 else 0.0)
-        a_pairs = _pair_checks(p, a, required, acc_scale, tol)
+        required = []
+        for i in range(n):
+            for j in range(i + 1, n):
+                dv = v3.sub(vl[j], vl[i])
+                length = v3.norm(v3.sub(pl[j], pl[i]))
+                required.append(-v3.dot(dv, dv) / length if length > 0 else 0.0)
+        rms_r = nP / math.sqrt(n)
+        acc_scale = nPdd_eff / math.sqrt(n) + (rel_speed_rms**2 / rms_r if rms_r > 0 else 0.0)
+        a_pairs = _pair_checks(pl, al, required, acc_scale, tol)
         null_a = None
-        if omega is not None:
-            W = W_matrix(P, P_ddot, omega)
+        if omega_t is not None:
+            # columns of W = P̈ − Ω²P (8.24b); Ω²x = ω × (ω × x)
+            w_cols = [v3.sub(x, v3.cross(omega_t, v3.cross(omega_t, ri)))
+                      for x, ri in zip(rdd, r)]
             if not collinear:
-                Omega = cross_product_matrix(omega)
-                omega_dot, _ = solve3(J, 2.0 * vect(P_ddot @ P.T - Omega @ Omega @ R))
-                nw, nwd = _norm(W), float(np.sqrt(omega_dot @ omega_dot))
-                if nw > 0 and nwd > 0:
-                    null_a = _norm(W.T @ omega_dot) / (nw * nwd)
+                # 2 vect(P̈Pᵀ − Ω²R) = Σ r_i × w_i (8.32)
+                omega_dot_t = v3.solve(J, v3.sum_cross(r, w_cols))[0]
+                nw = math.sqrt(v3.sumsq(w_cols))
+                nwd = v3.norm(omega_dot_t)
+                if nw > 0 and nwd > 0:  # Theorem 8.3.1: Wᵀω̇ = 0
+                    null_a = math.sqrt(v3.sum_dot_sq(w_cols, omega_dot_t)) / (nw * nwd)
         acceleration = _compatibility(
             S_a, 2.0 * nP * nPdd_eff + 2.0 * nPd_eff**2, a_pairs,
-            float(np.sum(P * P_ddot) + nPd_eff**2), null_a, tol,
+            sum(Ka[i][i] for i in range(n)) + nPd_eff**2, null_a, tol,
             lambda pc: (f"p̈{sub[pc.i]} and p̈{sub[pc.j]} along {labels[pc.i]}{labels[pc.j]}: "
                         f"{fmt(pc.along_i)} vs {fmt(pc.along_j)}; rigidity needs a difference of "
                         f"{fmt(pc.required)} (−‖ṗ{sub[pc.j]} − ṗ{sub[pc.i]}‖²/|{labels[pc.i]}"
@@ -271,24 +286,35 @@ def analyze(
 
     # --- Trace form (8.9–8.12, 8.26–8.27), three points only ---
     if n == 3:
-        D = D_matrix(P)
-        rcond = float(rcond_frobenius(D))
+        tr_P = r[0][0] + r[1][1] + r[2][2]
+        # D = ½[tr(P)1 − P], P's columns being r_i, so P[a][i] = r[i][a]  (8.10)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r
+        D = ((0.5 * (tr_P - r00), -0.5 * r10, -0.5 * r20),
+             (-0.5 * r01, 0.5 * (tr_P - r11), -0.5 * r21),
+             (-0.5 * r02, -0.5 * r12, 0.5 * (tr_P - r22)))
+        vect_Pd = (0.5 * (rd[1][2] - rd[2][1]), 0.5 * (rd[2][0] - rd[0][2]),
+                   0.5 * (rd[0][1] - rd[1][0]))
+        w_trace_t, _, rcond = v3.solve(D, vect_Pd)
         singular = rcond < TRACE_SINGULAR_TOL
-        reason = trace_singularity_reason(P) if singular else None
+        reason = trace_singularity_reason(P_matrix(p)) if singular else None
         w_trace = wd_trace = None
         if not singular:
             if rcond < NEARLY_SINGULAR_D:
                 warnings.append(f"D is nearly singular (reciprocal condition {fmt(rcond)}): the "
                                 "trace form loses accuracy here; the robust form does not.")
-            w_trace = np.zeros(3) if nPd_eff == 0.0 else solve3(D, vect(P_dot))[0]
-            if W is not None:
-                wd_trace = solve3(D, vect(W))[0]
+            w_trace = np.zeros(3) if nPd_eff == 0.0 else np.array(w_trace_t)
+            if w_cols is not None:
+                vect_W = (0.5 * (w_cols[1][2] - w_cols[2][1]), 0.5 * (w_cols[2][0] - w_cols[0][2]),
+                          0.5 * (w_cols[0][1] - w_cols[1][0]))
+                wd_trace = np.array(v3.solve(D, vect_W)[0])
         elif not collinear:
             warnings.append(reason)
         trace_form = TraceForm(True, singular, rcond, reason, w_trace, wd_trace)
     else:
         trace_form = TraceForm(False, False, float("nan"), "the trace form needs exactly 3 points",
                                None, None)
+    omega = None if omega_t is None else np.array(omega_t)
+    omega_dot = None if omega_dot_t is None else np.array(omega_dot_t)
 
     # --- Spherical motion (Exercise 8.6) ---
     fixed = None
@@ -307,9 +333,9 @@ def analyze(
         points=p,
         velocities=v,
         accelerations=a,
-        centroid=c,
-        centroid_velocity=c_dot,
-        centroid_acceleration=None if a is None else a.mean(axis=0),
+        centroid=np.array(c),
+        centroid_velocity=np.array(c_dot),
+        centroid_acceleration=None if a is None else np.array(v3.mean(a.tolist())),
         collinear=collinear,
         omega=omega,
         omega_is_fit=omega_is_fit,

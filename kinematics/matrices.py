@@ -88,6 +88,14 @@ def J_matrix(R: np.ndarray) -> np.ndarray:
     return tr[..., None, None] * np.eye(3) - R
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b over the last axis (like ``np.cross``, without its axis juggling: several times
+    faster on small and on batched arrays)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def solve3(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Solve A x = b for batches of 3×3 systems by the adjugate (Cramer's rule).
 
@@ -96,9 +104,9 @@ def solve3(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``np.linalg.solve`` on many small systems).
     """
     r0, r1, r2 = A[..., 0, :], A[..., 1, :], A[..., 2, :]
-    c0 = np.cross(r1, r2)
-    c1 = np.cross(r2, r0)
-    c2 = np.cross(r0, r1)
+    c0 = cross(r1, r2)
+    c1 = cross(r2, r0)
+    c2 = cross(r0, r1)
     det = np.sum(r0 * c0, axis=-1)
     num = c0 * b[..., 0, None] + c1 * b[..., 1, None] + c2 * b[..., 2, None]
     with np.errstate(divide="ignore", invalid="ignore"):

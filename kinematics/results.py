@@ -6,7 +6,7 @@ The app and the command line both call :func:`analyze`; neither does any math of
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -14,8 +14,7 @@ if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
 
 
-@dataclass(frozen=True)
-class PairCheck:
+class PairCheck(NamedTuple):
     """Rigidity of one pair of points (Example 8.2.1 a/b reasoning).
 
     ``along_i`` / ``along_j`` are the components of the two points' velocities (or

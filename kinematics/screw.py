@@ -11,6 +11,7 @@ import numpy as np
 
 from kinematics.results import ScrewAxis
 from kinematics.errors import InputError
+from kinematics.matrices import cross
 
 
 def screw_axis(omega: object, point: object, velocity: object) -> ScrewAxis:
@@ -33,7 +34,7 @@ def screw_axis(omega: object, point: object, velocity: object) -> ScrewAxis:
     if w2 == 0.0:
         raise InputError("ω = 0 (pure translation or rest): there is no screw axis", "omega")
     pitch = float(w @ a_dot) / w2
-    nearest_a = a + np.cross(w, a_dot) / w2
+    nearest_a = a + cross(w, a_dot) / w2
     point0 = nearest_a - (nearest_a @ w) / w2 * w
     return ScrewAxis(
         direction=w / np.sqrt(w2),
@@ -47,4 +48,4 @@ def screw_axis(omega: object, point: object, velocity: object) -> ScrewAxis:
 def point_velocity(omega: np.ndarray, point: np.ndarray, velocity: np.ndarray,
                    x: np.ndarray) -> np.ndarray:
     """Velocity of body point(s) x: ȧ + ω × (x − a) (eq. 3.49). Broadcasts over x (..., 3)."""
-    return velocity + np.cross(omega, np.asarray(x, dtype=float) - point)
+    return velocity + cross(omega, np.asarray(x, dtype=float) - point)

@@ -17,7 +17,16 @@ from __future__ import annotations
 import numpy as np
 
 from kinematics.errors import CollinearPointsError, FormulationSingularError, InputError
-from kinematics.matrices import D_matrix, J_matrix, P_matrix, R_matrix, as_point_array, solve3, vect
+from kinematics.matrices import (
+    D_matrix,
+    J_matrix,
+    P_matrix,
+    R_matrix,
+    as_point_array,
+    cross,
+    solve3,
+    vect,
+)
 
 COLLINEAR_TOL = 1e-6
 """Points count as collinear when their spread across the best line is below this fraction of
@@ -47,7 +56,7 @@ def collinearity(P: np.ndarray) -> np.ndarray:
 def rcond_frobenius(A: np.ndarray) -> np.ndarray:
     """3 / (‖A‖_F ‖A⁻¹‖_F) = 3|det A| / (‖A‖_F ‖adj A‖_F): 1 for a multiple of 1, 0 if singular."""
     r0, r1, r2 = A[..., 0, :], A[..., 1, :], A[..., 2, :]
-    adj = np.stack([np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1)], axis=-2)
+    adj = np.stack([cross(r1, r2), cross(r2, r0), cross(r0, r1)], axis=-2)
     det = np.sum(r0 * adj[..., 0, :], axis=-1)
     n_a = np.linalg.norm(A, axis=(-2, -1))
     n_adj = np.linalg.norm(adj, axis=(-2, -1))
@@ -65,23 +74,92 @@ def _check_pair(points: object, velocities: object, names: tuple[str, str]) -> t
     return p, v
 
 
-def omega_robust(points: object, velocities: object) -> np.ndarray:
-    """ω = 2 J⁻¹ vect(Ṗ Pᵀ) (8.18–8.20); least squares for n > 3. Batches (..., n, 3) allowed.
+def _robust_solve(r: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve J x = rhs with J = tr(R)1 − R, R = Σ r_i r_iᵀ, for batches of offsets r (..., n, 3).
 
-    Raises :class:`CollinearPointsError` if the points (any set of the batch) are collinear
-    or coincident.
+    Written out component by component (J is symmetric: six entries, adjugate by hand): on
+    large batches this is several times faster than forming J and calling ``np.linalg.solve``.
+    Returns ``(x, spread)`` with ``spread`` = √(det J / (tr J / 2)³), see :func:`collinearity`.
     """
-    p, v = _check_pair(points, velocities, ("points", "velocities"))
-    P, P_dot = P_matrix(p), P_matrix(v)
-    J = J_matrix(R_matrix(P))
-    bad = collinearity(P) < COLLINEAR_TOL
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    xx, yy, zz = (x * x).sum(-1), (y * y).sum(-1), (z * z).sum(-1)
+    xy, xz, yz = (x * y).sum(-1), (x * z).sum(-1), (y * z).sum(-1)
+    j00, j11, j22 = yy + zz, xx + zz, xx + yy
+    j01, j02, j12 = -xy, -xz, -yz
+    a00 = j11 * j22 - j12 * j12  # adjugate of the symmetric J
+    a01 = j02 * j12 - j01 * j22
+    a02 = j01 * j12 - j02 * j11
+    a11 = j00 * j22 - j02 * j02
+    a12 = j01 * j02 - j00 * j12
+    a22 = j00 * j11 - j01 * j01
+    det = j00 * a00 + j01 * a01 + j02 * a02
+    half_tr = xx + yy + zz
+    b0, b1, b2 = rhs[..., 0], rhs[..., 1], rhs[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_det = 1.0 / det
+        out = np.stack([(a00 * b0 + a01 * b1 + a02 * b2) * inv_det,
+                        (a01 * b0 + a11 * b1 + a12 * b2) * inv_det,
+                        (a02 * b0 + a12 * b1 + a22 * b2) * inv_det], axis=-1)
+        spread = np.sqrt(np.clip(np.where(half_tr > 0, det / half_tr**3, 0.0), 0.0, None))
+    return out, spread
+
+
+def _raise_if_collinear(spread: np.ndarray, what: str) -> None:
+    bad = spread < COLLINEAR_TOL
     if np.any(bad):
         where = "" if bad.ndim == 0 else f" (set {tuple(int(k) for k in np.argwhere(bad)[0])})"
         raise CollinearPointsError(
-            f"the points are collinear or coincident{where}: J = tr(R)1 − R is singular and the "
-            "component of ω along their line is not determined"
+            f"the points are collinear or coincident{where}: J = tr(R)1 − R is singular and "
+            f"{what} is not determined"
         )
-    omega, _ = solve3(J, 2.0 * vect(P_dot @ np.swapaxes(P, -1, -2)))
+
+
+def sum_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Σ_i a_i × b_i over the points axis (-2): equals 2 vect(B Aᵀ) for matrices of columns."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([(a1 * b2 - a2 * b1).sum(-1), (a2 * b0 - a0 * b2).sum(-1),
+                     (a0 * b1 - a1 * b0).sum(-1)], axis=-1)
+
+
+CHUNK = 1 << 14
+"""Batches are processed in blocks of this many point sets, so that the intermediate arrays stay
+in the processor's cache (the arithmetic is vectorised within each block)."""
+
+
+def _omega_robust_block(p: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r = p - p.mean(axis=-2, keepdims=True)
+    return _robust_solve(r, sum_cross(r, v - v.mean(axis=-2, keepdims=True)))
+
+
+def blockwise(kernel, *arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Apply ``kernel(*arrays) -> (x (..., 3), spread (...))`` block by block over the batch.
+
+    The batch shape is that of ``arrays[0]`` without its last two axes; every array must
+    start with it.
+    """
+    batch = arrays[0].shape[:-2]
+    size = int(np.prod(batch)) if batch else 1
+    if size <= CHUNK:
+        return kernel(*arrays)
+    flat = [a.reshape((size,) + a.shape[len(batch):]) for a in arrays]
+    x = np.empty((size, 3))
+    spread = np.empty(size)
+    for start in range(0, size, CHUNK):
+        block = slice(start, start + CHUNK)
+        x[block], spread[block] = kernel(*(a[block] for a in flat))
+    return x.reshape(batch + (3,)), spread.reshape(batch)
+
+
+def omega_robust(points: object, velocities: object) -> np.ndarray:
+    """ω = 2 J⁻¹ vect(Ṗ Pᵀ) (8.18–8.20); least squares for n > 3. Batches (..., n, 3) allowed.
+
+    Uses 2 vect(Ṗ Pᵀ) = Σ (p_i − c) × (ṗ_i − ċ). Raises :class:`CollinearPointsError` if the
+    points (any set of the batch) are collinear or coincident.
+    """
+    p, v = _check_pair(points, velocities, ("points", "velocities"))
+    omega, spread = blockwise(_omega_robust_block, p, v)
+    _raise_if_collinear(spread, "the component of ω along their line")
     return omega
 
 

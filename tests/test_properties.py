@@ -236,3 +236,22 @@ def test_frobenius_rcond_brackets_the_true_reciprocal_condition_number(seed, ran
         assert r < 1e-9
     else:
         assert true - 1e-12 <= r <= 3 * true + 1e-12
+
+
+def test_large_batches_are_processed_blockwise_with_the_same_result() -> None:
+    from kinematics import velocity
+
+    ms = [random_rigid_motion(k, 4, 1.0) for k in range(50)]
+    P = np.stack([m.points for m in ms] * 3).reshape(3, 50, 4, 3)
+    V = np.stack([m.velocities for m in ms] * 3).reshape(3, 50, 4, 3)
+    A = np.stack([m.accelerations for m in ms] * 3).reshape(3, 50, 4, 3)
+    whole = omega_robust(P, V)
+    whole_dot = omega_dot_robust(P, A, whole)
+    old = velocity.CHUNK
+    velocity.CHUNK = 7  # force many blocks, with a ragged last one
+    try:
+        np.testing.assert_array_equal(omega_robust(P, V), whole)
+        np.testing.assert_array_equal(omega_dot_robust(P, A, whole), whole_dot)
+    finally:
+        velocity.CHUNK = old
+    np.testing.assert_allclose(whole[1], np.stack([m.omega for m in ms]), rtol=1e-9)
