@@ -1,0 +1,240 @@
+"""Rigid bodies drawn under the point data: cube, plate, tetrahedron, ball, or a mesh file.
+
+A preset describes its body with a :class:`BodySpec` (plain numbers, no viser); :func:`build_body`
+turns it into a closed ``trimesh.Trimesh`` with outward normals. The body is only the picture
+the points belong to: the kinematics never reads it, except to look for the points of minimum
+speed (Example 8.3.1 c, Exercise 8.1 e).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+SHAPES = ("cube", "plate", "tetrahedron", "ball", "mesh")
+
+PLATE_THICKNESS_FRACTION = 0.02
+"""Default plate thickness, as a fraction of the triangle's longest edge."""
+
+BALL_SUBDIVISIONS = 3
+
+
+class BodyError(ValueError):
+    """A body cannot be built: degenerate dimensions, or a mesh file that is missing or bad."""
+
+
+@dataclass(frozen=True)
+class BodySpec:
+    """What a preset's ``[body]`` table says, already checked for types and signs.
+
+    Only the fields of the chosen ``shape`` are set:
+
+    * ``cube``: ``origin`` (the corner of least coordinates) and ``size`` (edge length);
+    * ``plate``: ``vertices`` (3 points, the triangle) and ``thickness`` (``None``: 2 % of the
+      longest edge); the plate is the triangle extruded ± thickness/2 along its normal;
+    * ``tetrahedron``: ``vertices`` (4 points);
+    * ``ball``: ``center`` and ``radius``;
+    * ``mesh``: ``file`` (an absolute path once loaded from a preset) and ``scale``.
+    """
+
+    shape: str
+    origin: tuple[float, float, float] | None = None
+    size: float | None = None
+    vertices: tuple[tuple[float, float, float], ...] | None = None
+    thickness: float | None = None
+    center: tuple[float, float, float] | None = None
+    radius: float | None = None
+    file: Path | None = None
+    scale: float = 1.0
+
+
+def build_body(spec: BodySpec) -> trimesh.Trimesh:
+    """A watertight mesh with outward normals (positive volume) for ``spec``."""
+    builders = {
+        "cube": _cube,
+        "plate": _plate,
+        "tetrahedron": _tetrahedron,
+        "ball": _ball,
+        "mesh": _mesh,
+    }
+    if spec.shape not in builders:
+        raise BodyError(f"shape: expected one of {', '.join(SHAPES)}, got {spec.shape!r}")
+    mesh = builders[spec.shape](spec)
+    if not mesh.is_watertight or not mesh.volume > 0:
+        # Not reachable for the built-in shapes; a mesh file is checked in _mesh.
+        raise BodyError(f"{spec.shape}: the mesh is not a closed solid")
+    return mesh
+
+
+def _vec(value: object, field: str) -> np.ndarray:
+    if value is None:
+        raise BodyError(f"{field}: missing")
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise BodyError(f"{field}: expected 3 finite numbers, got {value!r}")
+    return arr
+
+
+def _positive(value: object, field: str) -> float:
+    if value is None:
+        raise BodyError(f"{field}: missing")
+    x = float(value)  # type: ignore[arg-type]
+    if not np.isfinite(x) or x <= 0:
+        raise BodyError(f"{field}: must be a positive number, got {value!r}")
+    return x
+
+
+def _vertices(spec: BodySpec, count: int) -> np.ndarray:
+    if spec.vertices is None:
+        raise BodyError("vertices: missing")
+    arr = np.asarray(spec.vertices, dtype=float)
+    if arr.shape != (count, 3) or not np.all(np.isfinite(arr)):
+        raise BodyError(f"vertices: expected {count} points of 3 finite numbers")
+    return arr
+
+
+def _cube(spec: BodySpec) -> trimesh.Trimesh:
+    origin = _vec(spec.origin, "origin")
+    size = _positive(spec.size, "size")
+    mesh = trimesh.creation.box(extents=(size, size, size))
+    mesh.apply_translation(origin + size / 2.0)
+    return mesh
+
+
+def _plate(spec: BodySpec) -> trimesh.Trimesh:
+    a, b, c = _vertices(spec, 3)
+    edges = np.array([b - a, c - b, a - c])
+    longest = float(np.max(np.linalg.norm(edges, axis=1)))
+    normal = np.cross(b - a, c - a)
+    area2 = float(np.linalg.norm(normal))
+    if longest == 0 or area2 <= 1e-12 * longest**2:
+        raise BodyError("vertices: the three plate vertices are collinear (no triangle)")
+    normal /= area2
+    if spec.thickness is None:
+        thickness = PLATE_THICKNESS_FRACTION * longest
+    else:
+        thickness = _positive(spec.thickness, "thickness")
+    half = 0.5 * thickness * normal
+    # 0,1,2: the bottom triangle (−normal side); 3,4,5: the top one (+normal side).
+    vertices = np.array([a - half, b - half, c - half, a + half, b + half, c + half])
+    faces = np.array([
+        [0, 2, 1],            # bottom, facing −normal
+        [3, 4, 5],            # top, facing +normal
+        [0, 1, 4], [0, 4, 3],  # side a–b
+        [1, 2, 5], [1, 5, 4],  # side b–c
+        [2, 0, 3], [2, 3, 5],  # side c–a
+    ])
+    mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
+    return mesh
+
+
+def _tetrahedron(spec: BodySpec) -> trimesh.Trimesh:
+    verts = _vertices(spec, 4)
+    scale = float(np.max(np.linalg.norm(verts - verts.mean(axis=0), axis=1)))
+    volume6 = abs(float(np.linalg.det(verts[1:] - verts[0])))
+    if scale == 0 or volume6 <= 1e-12 * scale**3:
+        raise BodyError("vertices: the four tetrahedron vertices are coplanar (no volume)")
+    # Each face, oriented so that its normal points away from the opposite vertex.
+    faces = []
+    for opposite in range(4):
+        i, j, k = [v for v in range(4) if v != opposite]
+        n = np.cross(verts[j] - verts[i], verts[k] - verts[i])
+        if np.dot(n, verts[opposite] - verts[i]) > 0:
+            j, k = k, j
+        faces.append([i, j, k])
+    return trimesh.Trimesh(vertices=verts, faces=np.array(faces), process=False)
+
+
+def _ball(spec: BodySpec) -> trimesh.Trimesh:
+    center = _vec(spec.center, "center")
+    radius = _positive(spec.radius, "radius")
+    mesh = trimesh.creation.icosphere(subdivisions=BALL_SUBDIVISIONS, radius=radius)
+    mesh.apply_translation(center)
+    return mesh
+
+
+def _mesh(spec: BodySpec) -> trimesh.Trimesh:
+    if spec.file is None:
+        raise BodyError("file: missing")
+    path = Path(spec.file)
+    scale = _positive(spec.scale, "scale")
+    if not path.is_file():
+        raise BodyError(f"file: mesh file not found: {path}")
+    try:
+        loaded = trimesh.load(str(path), force="mesh")
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise BodyError(f"file: cannot read mesh {path.name}: {exc}") from exc
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise BodyError(f"file: {path.name} contains no triangle mesh")
+    mesh = loaded.copy()
+    if scale != 1.0:
+        mesh.apply_scale(scale)
+    if not mesh.is_watertight:
+        raise BodyError(f"file: the mesh in {path.name} is not watertight (not a closed solid)")
+    trimesh.repair.fix_normals(mesh)
+    if not mesh.volume > 0:
+        raise BodyError(f"file: the mesh in {path.name} encloses no volume")
+    return mesh
+
+
+def distance_outside(mesh: trimesh.Trimesh, points: object) -> np.ndarray:
+    """How far each point lies outside the closed ``mesh`` (0 for points inside or on it).
+
+    Exact Euclidean distance to the surface for points outside; computed with numpy only
+    (trimesh's proximity queries need rtree, which is not a dependency).
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    inside = _winding_number(mesh, pts) > 0.5
+    dist = _distance_to_surface(mesh, pts)
+    # Points on the surface have winding numbers between 0 and 1; their distance is ~0 anyway.
+    return np.where(inside, 0.0, dist)
+
+
+def _winding_number(mesh: trimesh.Trimesh, pts: np.ndarray) -> np.ndarray:
+    """Generalized winding number (sum of signed solid angles / 4π), 1 inside, 0 outside."""
+    tri = mesh.triangles  # (F, 3, 3)
+    out = np.empty(len(pts))
+    for idx, p in enumerate(pts):
+        a, b, c = (tri[:, k, :] - p for k in range(3))
+        la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
+        det = np.einsum("ij,ij->i", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc
+               + np.einsum("ij,ij->i", b, c) * la + np.einsum("ij,ij->i", c, a) * lb)
+        out[idx] = np.sum(2.0 * np.arctan2(det, den)) / (4.0 * np.pi)
+    return out
+
+
+def _distance_to_surface(mesh: trimesh.Trimesh, pts: np.ndarray) -> np.ndarray:
+    """Distance from each point to the nearest triangle of the mesh."""
+    tri = mesh.triangles
+    a, b, c = tri[:, 0, :], tri[:, 1, :], tri[:, 2, :]
+    n = np.cross(b - a, c - a)
+    nn = np.linalg.norm(n, axis=1)
+    good = nn > 0
+    unit = np.zeros_like(n)
+    unit[good] = n[good] / nn[good, None]
+    out = np.empty(len(pts))
+    for idx, p in enumerate(pts):
+        # Distance to each edge segment.
+        pairs = ((a, b), (b, c), (c, a))
+        d_edges = np.min(np.stack([_segment_distance(p, u, v) for u, v in pairs]), axis=0)
+        # Distance to the plane, valid where the projection falls inside the triangle.
+        h = np.einsum("ij,ij->i", p - a, unit)
+        q = p - h[:, None] * unit
+        inside = good.copy()
+        for u, v in ((a, b), (b, c), (c, a)):
+            inside &= np.einsum("ij,ij->i", np.cross(v - u, q - u), unit) >= 0
+        d = np.where(inside, np.abs(h), d_edges)
+        out[idx] = float(np.min(d))
+    return out
+
+
+def _segment_distance(p: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    d = v - u
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", p - u, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(u + t[:, None] * d - p, axis=1)
