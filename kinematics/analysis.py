@@ -282,7 +282,9 @@ def analyze(
         )
         if not acceleration.compatible:
             warnings.append(f"The accelerations are not compatible with a rigid motion "
-                            f"(residual {fmt(acceleration.residual)}, tolerance {tol:g}).")
+                            f"(residual {fmt(acceleration.residual)}, tolerance {tol:g})"
+                            + (": ω̇ shown is the best rigid fit (least squares)."
+                               if omega_dot_t is not None else "."))
 
     # --- Trace form (8.9–8.12, 8.26–8.27), three points only ---
     if n == 3:

@@ -96,6 +96,10 @@ def _refuse_constant(name: str, path: str) -> None:
     raise InputError(f"expected a finite number, got {name}", path)
 
 
+def _rows(rows: Any) -> list[list[str]]:
+    return [list(row) for row in rows]
+
+
 def _preset_problem(preset_id: str) -> tuple[Problem, Any]:
     from scenes.presets import PresetError, load_presets  # the app's data; read only here
 
@@ -107,12 +111,12 @@ def _preset_problem(preset_id: str) -> tuple[Problem, Any]:
         raise InputError(f"unknown preset {preset_id!r}; `python -m kinematics presets` lists them",
                          "--preset")
     pr = presets[preset_id]
-    data: dict[str, Any] = {"points": pr.points_exact, "labels": list(pr.labels)}
+    data: dict[str, Any] = {"points": _rows(pr.points_text), "labels": list(pr.labels)}
     for key in ("velocities", "accelerations", "moments"):
         if getattr(pr, key) is not None:
-            data[key] = getattr(pr, f"{key}_exact")
+            data[key] = _rows(getattr(pr, f"{key}_text"))
     if pr.fixed_point is not None:
-        data["fixed_point"] = [float(x) for x in pr.fixed_point]
+        data["fixed_point"] = list(pr.fixed_point_text)
     if pr.units:
         data["units"] = dict(pr.units)
     return Problem(data, f"preset {preset_id}"), pr
@@ -141,8 +145,12 @@ def _exact_lines(problem: Problem, result: Any) -> dict[str, str]:
     return out
 
 
-def _v(x: np.ndarray | None) -> str:
-    return "—" if x is None else "(" + ", ".join(fmt(float(t)) for t in x) + ")"
+def _v(x: np.ndarray | None, scale: float = 0.0) -> str:
+    """A vector for the report; entries below 1e-12 of ``scale`` (or of the vector) print as 0."""
+    if x is None:
+        return "—"
+    floor = 1e-12 * max(scale, float(np.max(np.abs(x))))
+    return "(" + ", ".join(fmt(0.0 if abs(t) <= floor else float(t)) for t in x) + ")"
 
 
 def _unit(units: dict[str, str], key: str) -> str:
@@ -161,12 +169,15 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
         lines.extend(f"  {m}" for m in result.compatibility.messages)
         lines.append(f"force f = {_v(result.force)}")
         if result.line_point is not None:
-            lines.append(f"line of action through {_v(result.line_point)}, "
+            size = float(np.max(np.abs(problem.points)))
+            lines.append(f"line of action through {_v(result.line_point, size)}, "
                          f"direction {_v(result.line_direction)}")
             lines.append(f"minimum moment = {_v(result.min_moment)}")
     else:
         exact = _exact_lines(problem, result)
         a = result
+        size = float(np.max(np.abs(a.points - a.centroid)))
+        speeds = float(np.max(np.abs(a.velocities)))
         lines.append(f"{a.n_points} points" + (" (collinear)" if a.collinear else ""))
         lines.append(("✔ velocities compatible" if a.velocity.compatible
                       else "✖ velocities NOT compatible")
@@ -185,14 +196,16 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
             s = a.screw_axis
             lines.append(f"screw axis: direction {_v(s.direction)}"
                          + (f" = {exact['direction']}" if "direction" in exact else ""))
-            lines.append(f"  point nearest the origin {_v(s.point)}{_unit(u, 'length')}"
+            lines.append(f"  point nearest the origin {_v(s.point, size)}{_unit(u, 'length')}"
                          + (f" = {exact['point']}" if "point" in exact else ""))
-            lines.append(f"  pitch {fmt(s.pitch)}{_unit(u, 'length')}, minimum speed "
-                         f"{fmt(s.min_speed)}{_unit(u, 'velocity')}")
+            pitch = 0.0 if abs(s.pitch) <= 1e-12 * size else s.pitch
+            speed = 0.0 if s.min_speed <= 1e-12 * speeds else s.min_speed
+            lines.append(f"  pitch {fmt(pitch)}{_unit(u, 'length')}, minimum speed "
+                         f"{fmt(speed)}{_unit(u, 'velocity')}")
         if a.min_speed_set is not None:
             ms = a.min_speed_set
             lines.append(f"minimum-speed set of the body ({ms.kind}): "
-                         + " to ".join(_v(x) for x in ms.points))
+                         + " to ".join(_v(x, size) for x in ms.points))
         if a.acceleration is not None:
             lines.append(("✔ accelerations compatible" if a.acceleration.compatible
                           else "✖ accelerations NOT compatible")
@@ -200,7 +213,9 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
             lines.extend(f"  {m}" for m in a.acceleration.messages)
             wd_unit = " rad/s²" if u.get("acceleration") else ""
             if a.omega_dot is not None:
-                lines.append(f"ω̇ (robust form, 8.33) = {_v(a.omega_dot)}{wd_unit}"
+                label = ("ω̇ (best rigid fit)" if not a.acceleration.compatible or a.omega_is_fit
+                         else "ω̇ (robust form, 8.33)")
+                lines.append(f"{label} = {_v(a.omega_dot)}{wd_unit}"
                              + (f"  = {exact['omega_dot']}" if "omega_dot" in exact else ""))
             if tf.applicable:
                 lines.append("ω̇ (trace form, 8.27): " + (

@@ -1,0 +1,155 @@
+"""The command line, run as a subprocess: `python -m kinematics ...`."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(*args: str, timeout: float = 60) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "kinematics", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def write(tmp_path: Path, data: object, name: str = "problem.json") -> str:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else json.dumps(data), encoding="utf-8")
+    return str(path)
+
+
+PLATE = {
+    "points": [["1/2", "-sqrt(3)/6", 0], [0, "sqrt(3)/3", 0], ["-1/2", "-sqrt(3)/6", 0]],
+    "velocities": [[0, 0, "(4-sqrt(2))/4"], [0, 0, "(4-sqrt(3))/4"], [0, 0, "(4+sqrt(2))/4"]],
+    "accelerations": [["(-6+4*sqrt(3))/24", "(12-3*sqrt(2))/24", 0],
+                      ["-(8*sqrt(3)+3*sqrt(6))/24", "-3*sqrt(3)/24", 0],
+                      ["(6+4*sqrt(3))/24", "(-12+3*sqrt(2))/24", 0]],
+}
+
+
+def test_json_output_of_example_8_3_1_has_the_books_answers(tmp_path: Path) -> None:
+    out = run("analyze", write(tmp_path, PLATE), "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["n_points"] == 3 and data["collinear"] is False
+    assert data["velocity"]["compatible"] is True and data["velocity"]["mismatched_pairs"] == []
+    assert data["omega"] == pytest.approx([-0.5, 2**0.5 / 2, 0.0], abs=1e-12)
+    assert data["trace_formulation"]["singular"] is False
+    assert data["trace_formulation"]["omega"] == pytest.approx(data["omega"], abs=1e-12)
+    s3, s2 = 3**0.5, 2**0.5
+    k = (12 - s3) / 18
+    assert data["screw_axis"]["point"] == pytest.approx([k * s2, k, 0.0], abs=1e-12)
+    assert data["screw_axis"]["pitch"] == pytest.approx(0.0, abs=1e-12)
+    assert data["omega_dot"] == pytest.approx([0, 0, 1], abs=1e-12)
+    assert data["acceleration"]["compatible"] is True
+    assert isinstance(data["warnings"], list)
+
+
+def test_text_report_shows_exact_forms(tmp_path: Path) -> None:
+    out = run("analyze", write(tmp_path, PLATE))
+    assert out.returncode == 0, out.stderr
+    assert "½(−1, √2, 0)" in out.stdout or "(1/2)(−1, √2, 0)" in out.stdout
+    assert "(12 − √3)/18" in out.stdout
+    assert "✔ velocities compatible" in out.stdout
+
+
+def test_incompatible_data_lists_the_mismatched_pair(tmp_path: Path) -> None:
+    problem = {"points": [[0, 0, 0], [0, 1, 0], [0, 1, 1]],
+               "velocities": [[1, 1, 0], [1, 0, 1], [-1, 0, 1]]}
+    data = json.loads(run("analyze", write(tmp_path, problem), "--json").stdout)
+    assert data["velocity"]["compatible"] is False
+    pairs = data["velocity"]["mismatched_pairs"]
+    assert any(p["points"] == [1, 2] and p["along_i"] == pytest.approx(1.0)
+               and p["along_j"] == pytest.approx(0.0) for p in pairs)
+
+
+def test_collinear_points_exit_0_with_null_omega_and_a_warning(tmp_path: Path) -> None:
+    problem = {"points": [[0, 0, 0], [1, 1, 1], [2, 2, 2]],
+               "velocities": [[0, 1, -1], [0, 1, -1], [0, 1, -1]]}
+    out = run("analyze", write(tmp_path, problem), "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["collinear"] is True and data["omega"] is None and data["screw_axis"] is None
+    assert any("collinear" in w for w in data["warnings"])
+
+
+def test_tolerance_flag_changes_the_verdict_on_rounded_data(tmp_path: Path) -> None:
+    # ṗ2 of Example 8.2.1 (c) rounded: rigid only to about 1e-4.
+    problem = {"points": [[0, 0, 0], [0, 1, 0], [0, 1, 1]],
+               "velocities": [[1, 1, 0], [0, 1.0001, 1], [-1, 0, 1]]}
+    path = write(tmp_path, problem)
+    strict = json.loads(run("analyze", path, "--json").stdout)
+    loose = json.loads(run("analyze", path, "--json", "--tol", "1e-3").stdout)
+    assert strict["velocity"]["compatible"] is False and loose["velocity"]["compatible"] is True
+
+
+def test_wrench_problem_reports_force_and_line_of_action(tmp_path: Path) -> None:
+    problem = {"points": [[0, 0, 0], ["1/2", "sqrt(3)/2", 0], ["-1/2", "sqrt(3)/2", 0]],
+               "moments": [["-sqrt(2)/4", 0, 0], ["3*sqrt(2)/12", "-2*sqrt(6)/12", "2*sqrt(3)/12"],
+                           ["3*sqrt(2)/12", "2*sqrt(6)/12", "-2*sqrt(3)/12"]]}
+    data = json.loads(run("analyze", write(tmp_path, problem), "--json").stdout)
+    assert data["kind"] == "wrench" and data["compatible"] is True
+    assert data["force"] == pytest.approx([0, 3**0.5 / 3, 6**0.5 / 3], abs=1e-12)
+    assert data["min_moment"] == pytest.approx([0, 0, 0], abs=1e-12)
+
+
+@pytest.mark.parametrize("preset", ["example-8.2.1c", "exercise-8.2", "exercise-8.13",
+                                    "exercise-8.11", "demo-8.6-spherical"])
+def test_presets_analyse_from_the_command_line(preset: str) -> None:
+    out = run("analyze", "--preset", preset, "--json")
+    assert out.returncode == 0, out.stderr
+    json.loads(out.stdout)
+
+
+def test_presets_command_lists_every_preset_file() -> None:
+    out = run("presets")
+    assert out.returncode == 0
+    stems = sorted(p.stem for p in (ROOT / "scenes" / "presets").glob("*.toml"))
+    listed = sorted(line.split()[0] for line in out.stdout.splitlines() if line.strip())
+    assert listed == stems
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ("{not json", "invalid JSON at line 1"),
+        ('{"points": [[0,0,0],[1,0,0]], "velocities": [[0,0,0],[0,0,0]]}', "at least 3"),
+        ('{"velocities": []}', "missing key 'points'"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]]}', "missing key 'velocities'"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,0],[0,0,0]]}',
+         "velocities: expected 3 entries"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,"x"],[0,0,0],[0,0,0]]}',
+         "velocities[0][2]"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,0],[0,0,NaN],[0,0,0]]}',
+         "finite"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,0],[0,0,0],[0,0]]}',
+         "velocities[2]"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], '
+         '"velocities": [["__import__(\'os\')",0,0],[0,0,0],[0,0,0]]}', "velocities[0][0]"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [["9**9**9**9",0,0],[0,0,0],[0,0,0]]}',
+         "velocities[0][0]"),
+        ('[1, 2, 3]', "expected a JSON object"),
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,0],[0,0,0],[0,0,0]], "oops": 1}',
+         "unknown key 'oops'"),
+    ],
+)
+def test_bad_input_exits_2_with_one_error_line(tmp_path: Path, content: str, expected: str) -> None:
+    out = run("analyze", write(tmp_path, content), timeout=20)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), out.stderr
+    assert expected in lines[0]
+    assert "Traceback" not in out.stderr and out.stdout == ""
+
+
+def test_missing_file_and_unknown_preset_exit_2(tmp_path: Path) -> None:
+    for args, expected in ((["analyze", str(tmp_path / "nope.json")], "cannot read"),
+                           (["analyze", "--preset", "no-such"], "unknown preset"),
+                           (["analyze"], "either a PROBLEM.json")):
+        out = run(*args)
+        assert out.returncode == 2 and expected in out.stderr and "Traceback" not in out.stderr
