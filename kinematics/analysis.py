@@ -9,6 +9,7 @@ and returns one frozen :class:`Analysis`.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -46,6 +47,23 @@ def fmt(x: float) -> str:
     if text.lstrip("-").strip("0.") == "":
         text = text.lstrip("-")
     return text.replace("-", "−")
+
+
+@functools.lru_cache(maxsize=64)
+def default_labels(n: int) -> tuple[str, ...]:
+    """P1 … Pn."""
+    return tuple(f"P{k + 1}" for k in range(n))
+
+
+class _Subscripts:
+    """ṗ1 for the label P1, ṗ(A) for a label A: built only when a message needs one."""
+
+    def __init__(self, labels: tuple[str, ...] | list[str]) -> None:
+        self.labels = labels
+
+    def __getitem__(self, k: int) -> str:
+        lab = self.labels[k]
+        return lab[1:] if lab.startswith("P") and lab[1:].isdigit() else f"({lab})"
 
 
 def _pair_checks(
@@ -149,10 +167,10 @@ def analyze(
                              if a.ndim == 2 else f"expected shape {p.shape}, got {a.shape}",
                              "accelerations")
     if labels is None:
-        labels = [f"P{k + 1}" for k in range(n)]
+        labels = default_labels(n)
     elif len(labels) != n:
         raise InputError(f"expected {n} labels, got {len(labels)}", "labels")
-    sub = [lab[1:] if lab.startswith("P") and lab[1:].isdigit() else f"({lab})" for lab in labels]
+    sub = _Subscripts(labels)
 
     warnings: list[str] = []
     pl, vl = p.tolist(), v.tolist()
@@ -173,7 +191,8 @@ def analyze(
     # --- ω, robust form (8.18–8.20): J ω = Σ r_i × ṙ_i = 2 vect(Ṗ Pᵀ) ---
     J = v3.inertia(r)  # (8.19b)
     half_tr_J = nP2
-    det_J = v3.dot(J[0], v3.cross(J[1], J[2]))
+    J_inv = v3.Inverse(J)
+    det_J = J_inv.det
     spread = math.sqrt(max(det_J / half_tr_J**3, 0.0)) if half_tr_J > 0 else 0.0
     collinear = spread < COLLINEAR_TOL
     omega_t: tuple[float, float, float] | None = None
@@ -189,7 +208,7 @@ def analyze(
         if nPd_eff == 0.0:
             omega_t = (0.0, 0.0, 0.0)
         else:
-            omega_t = v3.solve(J, v3.sum_cross(r, rd))[0]
+            omega_t = J_inv @ v3.sum_cross(r, rd)
         if v3.norm(omega_t) * nP <= tol * nV or nV == 0.0:
             omega_t = (0.0, 0.0, 0.0)
             omega_zero = True
@@ -263,11 +282,17 @@ def analyze(
         null_a = None
         if omega_t is not None:
             # columns of W = P̈ − Ω²P (8.24b); Ω²x = ω × (ω × x)
-            w_cols = [v3.sub(x, v3.cross(omega_t, v3.cross(omega_t, ri)))
-                      for x, ri in zip(rdd, r)]
+            # Ω²x = ω × (ω × x) = (ω·x)ω − ‖ω‖²x
+            w0, w1, w2 = omega_t
+            ww = w0 * w0 + w1 * w1 + w2 * w2
+            w_cols = []
+            for (x0, x1, x2), (r0, r1, r2) in zip(rdd, r):
+                wr = w0 * r0 + w1 * r1 + w2 * r2
+                w_cols.append((x0 - wr * w0 + ww * r0, x1 - wr * w1 + ww * r1,
+                               x2 - wr * w2 + ww * r2))
             if not collinear:
                 # 2 vect(P̈Pᵀ − Ω²R) = Σ r_i × w_i (8.32)
-                omega_dot_t = v3.solve(J, v3.sum_cross(r, w_cols))[0]
+                omega_dot_t = J_inv @ v3.sum_cross(r, w_cols)
                 nw = math.sqrt(v3.sumsq(w_cols))
                 nwd = v3.norm(omega_dot_t)
                 if nw > 0 and nwd > 0:  # Theorem 8.3.1: Wᵀω̇ = 0
@@ -296,7 +321,9 @@ def analyze(
              (-0.5 * r02, -0.5 * r12, 0.5 * (tr_P - r22)))
         vect_Pd = (0.5 * (rd[1][2] - rd[2][1]), 0.5 * (rd[2][0] - rd[0][2]),
                    0.5 * (rd[0][1] - rd[1][0]))
-        w_trace_t, _, rcond = v3.solve(D, vect_Pd)
+        D_inv = v3.Inverse(D)
+        rcond = D_inv.rcond
+        w_trace_t = D_inv @ vect_Pd
         singular = rcond < TRACE_SINGULAR_TOL
         reason = trace_singularity_reason(P_matrix(p)) if singular else None
         w_trace = wd_trace = None
@@ -308,7 +335,7 @@ def analyze(
             if w_cols is not None:
                 vect_W = (0.5 * (w_cols[1][2] - w_cols[2][1]), 0.5 * (w_cols[2][0] - w_cols[0][2]),
                           0.5 * (w_cols[0][1] - w_cols[1][0]))
-                wd_trace = np.array(v3.solve(D, vect_W)[0])
+                wd_trace = np.array(D_inv @ vect_W)
         elif not collinear:
             warnings.append(reason)
         trace_form = TraceForm(True, singular, rcond, reason, w_trace, wd_trace)
@@ -337,7 +364,7 @@ def analyze(
         accelerations=a,
         centroid=np.array(c),
         centroid_velocity=np.array(c_dot),
-        centroid_acceleration=None if a is None else np.array(v3.mean(a.tolist())),
+        centroid_acceleration=None if a is None else np.array(c_ddot),
         collinear=collinear,
         omega=omega,
         omega_is_fit=omega_is_fit,

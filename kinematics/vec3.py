@@ -42,11 +42,42 @@ def norm(a: Sequence[float]) -> float:
 
 def mean(rows: Sequence[Sequence[float]]) -> Vec:
     n = len(rows)
-    return (sum(r[0] for r in rows) / n, sum(r[1] for r in rows) / n, sum(r[2] for r in rows) / n)
+    sx, sy, sz = map(sum, zip(*rows))
+    return (sx / n, sy / n, sz / n)
 
 
 def matvec(M: Mat, x: Sequence[float]) -> Vec:
     return (dot(M[0], x), dot(M[1], x), dot(M[2], x))
+
+
+class Inverse:
+    """M⁻¹ by the adjugate, kept to solve several right-hand sides; ``rcond`` as in :func:`solve`."""
+
+    __slots__ = ("cols", "det", "rcond")
+
+    def __init__(self, M: Mat) -> None:
+        r0, r1, r2 = M
+        c0, c1, c2 = cross(r1, r2), cross(r2, r0), cross(r0, r1)  # columns of adj M
+        det = dot(r0, c0)
+        n_m = math.sqrt(dot(r0, r0) + dot(r1, r1) + dot(r2, r2))
+        n_adj = math.sqrt(dot(c0, c0) + dot(c1, c1) + dot(c2, c2))
+        self.det = det
+        if n_m == 0.0 or n_adj <= 1e-12 * n_m * n_m or det == 0.0:
+            self.cols = None
+            self.rcond = 0.0
+        else:
+            k = 1.0 / det
+            self.cols = (scale(k, c0), scale(k, c1), scale(k, c2))
+            self.rcond = 3.0 * abs(det) / (n_m * n_adj)
+
+    def __matmul__(self, b: Sequence[float]) -> Vec:
+        if self.cols is None:
+            return (math.nan, math.nan, math.nan)
+        c0, c1, c2 = self.cols
+        b0, b1, b2 = b
+        return (c0[0] * b0 + c1[0] * b1 + c2[0] * b2,
+                c0[1] * b0 + c1[1] * b1 + c2[1] * b2,
+                c0[2] * b0 + c1[2] * b1 + c2[2] * b2)
 
 
 def solve(M: Mat, b: Sequence[float]) -> tuple[Vec, float, float]:
