@@ -105,16 +105,18 @@ def _validate(vertices, faces, axis_point, axis_direction):
         f = np.asarray(faces)
     except (TypeError, ValueError) as exc:
         raise InputError(f"expected an (F, 3) array of vertex indices ({exc})", "faces") from None
-    v_raw = np.asarray(vertices) if not isinstance(vertices, np.ndarray) else vertices
-    if v_raw.size == 0:
+    if np.size(vertices) == 0:
         raise EmptyMeshError("the body mesh has no vertices", "vertices")
     if f.size == 0:
         raise EmptyMeshError("the body mesh has no faces", "faces")
     v = _as_finite(vertices, "vertices", "a (V, 3) array", 2)
     if f.ndim != 2 or f.shape[1] != 3:
-        raise InputError(f"expected an (F, 3) array of vertex indices, got shape {f.shape}", "faces")
+        raise InputError(f"expected an (F, 3) array of vertex indices, got shape {f.shape}",
+                         "faces")
     if not np.issubdtype(f.dtype, np.integer):
-        if np.issubdtype(f.dtype, np.floating) and np.all(np.isfinite(f)) and np.all(f == np.round(f)):
+        integral = (np.issubdtype(f.dtype, np.floating) and bool(np.all(np.isfinite(f)))
+                    and bool(np.all(f == np.round(f))))
+        if integral:
             f = f.astype(np.int64)
         else:
             raise InputError("vertex indices must be integers", "faces")
@@ -135,58 +137,68 @@ def _validate(vertices, faces, axis_point, axis_direction):
     return v, f, a, e
 
 
-def _edges_and_closedness(f: np.ndarray, nv: int):
-    """Unique undirected edges (lo, hi), the map face-edge → unique edge, and a closedness check.
+def _is_closed(f: np.ndarray, nv: int) -> bool:
+    """True iff the mesh is closed and consistently oriented: the directed edges a→b, as a
+    multiset, equal their reverses b→a (then the generalized winding number is an integer off
+    the surface).  Non-manifold edges are fine."""
+    a = f.reshape(-1)
+    b = f[:, [1, 2, 0]].reshape(-1)
+    keep = a != b                                   # a repeated index: a zero-length edge
+    a, b = a[keep], b[keep]
+    return bool(np.array_equal(np.sort(a * nv + b), np.sort(b * nv + a)))
 
-    The mesh is closed and consistently oriented iff every directed edge a→b is matched by as
-    many b→a (then the generalized winding number is an integer off the surface).
+
+def _closed_faces(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The faces, checked to form a closed, consistently oriented mesh.
+
+    A mesh stored with duplicated vertices (one copy per face, as in STL files or "flat
+    shaded" meshes) is accepted: coincident vertices are merged before the check.
     """
-    e0 = f.reshape(-1)
-    e1 = f[:, [1, 2, 0]].reshape(-1)
-    lo = np.minimum(e0, e1)
-    hi = np.maximum(e0, e1)
-    key = lo * nv + hi
-    uniq, inv = np.unique(key, return_inverse=True)
-    sign = np.where(e0 < e1, 1.0, np.where(e0 > e1, -1.0, 0.0))
-    balance = np.bincount(inv, weights=sign, minlength=len(uniq))
-    n_bad = int(np.count_nonzero(balance))
-    if n_bad:
+    if _is_closed(f, len(v)):
+        return f
+    _, first, inverse = np.unique(v, axis=0, return_index=True, return_inverse=True)
+    merged = first[inverse.reshape(-1)][f]       # each vertex → its first coincident copy
+    if not _is_closed(merged, len(v)):
         raise OpenMeshError(
-            f"the body mesh is not closed: {n_bad} edge(s) are open or inconsistently oriented; "
-            "the minimum-speed set is defined for a closed, consistently oriented mesh "
-            "(repair it, e.g. trimesh.repair.fill_holes and trimesh.repair.fix_normals)",
+            "the body mesh is not closed: some of its edges are open (a hole) or "
+            "inconsistently oriented; the minimum-speed set is defined for a closed, "
+            "consistently oriented mesh (repair it, e.g. with trimesh.repair.fill_holes and "
+            "trimesh.repair.fix_normals)",
             "faces")
-    return uniq // nv, uniq % nv, inv.reshape(-1, 3)
+    return merged
 
 
 # --------------------------------------------------------------------------- geometry kernels
+# 2D quantities are kept as separate x / y arrays of shape (F, 3): per face, per edge j
+# (from vertex j to vertex j+1 mod 3), which keeps the per-call cost of numpy low.
+
+_NEXT = [1, 2, 0]
 
 
-def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _nearest_on_segments_2d(a: np.ndarray, b: np.ndarray):
-    """Parameter s ∈ [0, 1] and point of each 2D segment a→b nearest the origin."""
-    d = b - a
-    dd = np.einsum("ij,ij->i", d, d)
+def _edge_terms(ax: np.ndarray, ay: np.ndarray):
+    """For face-edge start points (ax, ay) relative to a 2D point: the parameter s ∈ [0, 1] of the
+    point of each edge nearest that point, its squared distance, and cross(start, end), twice
+    the signed area of the triangle (point, start, end)."""
+    bx, by = ax[:, _NEXT], ay[:, _NEXT]
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy
     with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(dd > 0.0, -np.einsum("ij,ij->i", a, d) / dd, 0.0)
-    s = np.clip(s, 0.0, 1.0)
-    return s, a + s[:, None] * d
+        s = np.where(dd > 0.0, -(ax * dx + ay * dy) / dd, 0.0)
+    np.clip(s, 0.0, 1.0, out=s)
+    nx, ny = ax + s * dx, ay + s * dy
+    return s, nx * nx + ny * ny, ax * by - ay * bx
 
 
 def _point_triangle_distance(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
     """Distance from points p (n, 3) to triangles tri (n, 3, 3), pairwise."""
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     n = np.cross(b - a, c - a)
-    nn = np.linalg.norm(n, axis=1)
+    nn = np.sqrt(np.einsum("ij,ij->i", n, n))
     best = np.full(len(p), np.inf)
     ok = nn > 0.0
     if ok.any():
         nh = n[ok] / nn[ok, None]
-        pa = p[ok] - a[ok]
-        h = np.einsum("ij,ij->i", pa, nh)
+        h = np.einsum("ij,ij->i", p[ok] - a[ok], nh)
         foot = p[ok] - h[:, None] * nh
         inside = np.ones(int(ok.sum()), dtype=bool)
         for x0, x1 in ((a, b), (b, c), (c, a)):
@@ -197,20 +209,29 @@ def _point_triangle_distance(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
         dd = np.einsum("ij,ij->i", d, d)
         with np.errstate(invalid="ignore", divide="ignore"):
             s = np.where(dd > 0.0, np.einsum("ij,ij->i", p - x0, d) / dd, 0.0)
-        s = np.clip(s, 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(p - x0 - s[:, None] * d, axis=1))
+        np.clip(s, 0.0, 1.0, out=s)
+        r = p - x0 - s[:, None] * d
+        best = np.minimum(best, np.sqrt(np.einsum("ij,ij->i", r, r)))
     return best
 
 
-def _winding_numbers(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Generalized winding number of a closed triangle mesh at each point (Van Oosterom–Strackee)."""
-    a = tri[None, :, 0, :] - points[:, None, :]
-    b = tri[None, :, 1, :] - points[:, None, :]
-    c = tri[None, :, 2, :] - points[:, None, :]
-    la, lb, lc = (np.linalg.norm(x, axis=2) for x in (a, b, c))
-    det = np.einsum("mfi,mfi->mf", a, np.cross(b, c))
-    den = (la * lb * lc + np.einsum("mfi,mfi->mf", a, b) * lc
-           + np.einsum("mfi,mfi->mf", b, c) * la + np.einsum("mfi,mfi->mf", c, a) * lb)
+def _winding_numbers_on_axis(X: np.ndarray, Y: np.ndarray, T: np.ndarray,
+                             heights: np.ndarray) -> np.ndarray:
+    """Generalized winding number of the closed mesh (face vertex coordinates X, Y, T of shape
+    (F, 3), in a frame whose t axis is the line) at the points (0, 0, h) of that line
+    (solid angles by the Van Oosterom–Strackee formula)."""
+    Z = T[None, :, :] - heights[:, None, None]                      # (M, F, 3)
+    x, y = X[None], Y[None]
+    L = np.sqrt(x * x + y * y + Z * Z)
+    x0, x1, x2 = X[:, 0], X[:, 1], X[:, 2]
+    y0, y1, y2 = Y[:, 0], Y[:, 1], Y[:, 2]
+    z0, z1, z2 = Z[..., 0], Z[..., 1], Z[..., 2]
+    l0, l1, l2 = L[..., 0], L[..., 1], L[..., 2]
+    det = (x0 * (y1 * z2 - z1 * y2) - y0 * (x1 * z2 - z1 * x2) + z0 * (x1 * y2 - y1 * x2))
+    d01 = x0 * x1 + y0 * y1 + z0 * z1
+    d12 = x1 * x2 + y1 * y2 + z1 * z2
+    d20 = x2 * x0 + y2 * y0 + z2 * z0
+    den = l0 * l1 * l2 + d01 * l2 + d12 * l0 + d20 * l1
     return np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
 
 
@@ -221,9 +242,9 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
                   axis_direction: np.ndarray) -> MinSpeedSet:
     """The set of points of a rigid body with minimum speed, given its instantaneous screw axis.
 
-    Example 8.3.1 (c), Exercise 8.1 (e); speed grows with distance from the ISA (eq. 3.70 ff.):
-    ‖ẋ‖² = s0² + ‖ω‖² d(x)², with s0 = pitch·‖ω‖ the same for every point and d(x) the
-    distance from x to the ISA.  Hence the minimum-speed set is the set of body points nearest
+    Example 8.3.1 (c), Exercise 8.1 (e); speed grows with distance from the ISA (eq. 3.70 ff.),
+    ‖ẋ‖² = s0² + ‖ω‖² d(x)², where s0 = pitch·‖ω‖ is the same for every point and d(x) is
+    the distance from x to the ISA.  Hence the minimum-speed set is the set of body points nearest
     the ISA: the part of the ISA inside the body when the ISA meets it, otherwise the body
     point nearest the ISA — or a segment parallel to the ISA when an edge or a face of the body
     is parallel to it.  It does not depend on ‖ω‖ or on the pitch.
@@ -231,7 +252,8 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
     Parameters
     ----------
     vertices : (V, 3) float array, the body's mesh vertices.
-    faces : (F, 3) int array, a closed, consistently oriented triangulation (any orientation).
+    faces : (F, 3) int array, a closed, consistently oriented triangulation (outward or inward;
+        non-convex and non-manifold are fine; duplicated coincident vertices are merged).
     axis_point : any point of the ISA, e.g. p0 of eq. (3.70).
     axis_direction : direction of the ISA (e.g. ω); nonzero, need not be unit.
 
@@ -248,16 +270,22 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
     between consecutive contacts is classified as inside/on the body or outside it (on-surface
     test, then the generalized winding number), which also handles non-convex bodies.
     Tolerances are RELATIVE_TOLERANCE × bounding-box diagonal.
+
+    Limitation: when the ISA misses a non-convex body whose nearest points lie on several
+    distinct lines parallel to the ISA (an exact tie, e.g. two arms symmetric about it), only
+    the pieces on one of those lines are reported.
     """
     v, f, a, e = _validate(vertices, faces, axis_point, axis_direction)
-    ref = v[f.reshape(-1)]
+    used = np.bincount(f.reshape(-1), minlength=len(v)) > 0
+    ref = v if used.all() else v[used]
     bb_lo, bb_hi = ref.min(axis=0), ref.max(axis=0)
     size = float(np.linalg.norm(bb_hi - bb_lo))
     if not size > 0.0:
         raise DegenerateMeshError("all vertices of the body mesh coincide: it has no extent",
                                   "vertices")
     tol = RELATIVE_TOLERANCE * size
-    e_lo, e_hi, face_edge = _edges_and_closedness(f, len(v))
+    tol2 = tol * tol
+    f = _closed_faces(v, f)
 
     # Right-handed orthonormal frame (u, w, e), origin at the body's bounding-box centre.
     helper = np.zeros(3)
@@ -268,86 +296,81 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
     frame = np.column_stack((u, w, e))
     centre = 0.5 * (bb_lo + bb_hi)
     pv = (v - centre) @ frame          # vertex coordinates (q_u, q_w, t)
-    q, t = pv[:, :2], pv[:, 2]
     o = (a - centre) @ frame[:, :2]    # the ISA, seen along e, is this 2D point
+    X0, Y0, T = pv[f, 0], pv[f, 1], pv[f, 2]                 # (F, 3) per face vertex
 
-    # (1) nearest point q* of the shadow (union of projected triangles) to the ISA.
-    s, near = _nearest_on_segments_2d(q[e_lo] - o, q[e_hi] - o)
-    d2 = np.einsum("ij,ij->i", near, near)
+    # (1) nearest point q* of the shadow (union of projected triangles) to the ISA: the
+    #     nearest point of the projected edges, or the ISA itself if a face's projection
+    #     contains it.
+    X, Y = X0 - o[0], Y0 - o[1]
+    s, d2, C = _edge_terms(X, Y)
     k = int(np.argmin(d2))
-    dmin = float(np.sqrt(d2[k]))
-    if dmin > tol:
-        tri_q = q[f] - o
-        c0 = _cross2(tri_q[:, 0], tri_q[:, 1])
-        c1 = _cross2(tri_q[:, 1], tri_q[:, 2])
-        c2 = _cross2(tri_q[:, 2], tri_q[:, 0])
-        if np.any(((c0 > 0) & (c1 > 0) & (c2 > 0)) | ((c0 < 0) & (c1 < 0) & (c2 < 0))):
-            dmin = 0.0
+    dmin = float(np.sqrt(d2.flat[k]))
+    if dmin > tol and np.any((C > 0).all(axis=1) | (C < 0).all(axis=1)):
+        dmin = 0.0
     hit = dmin <= tol
-    q_star = o if hit else o + near[k]
-    distance = 0.0 if hit else dmin
+    if hit:
+        q_star, distance = o, 0.0
+    else:
+        fk, jk = divmod(k, 3)
+        sk = s[fk, jk]
+        q_star = np.array([X0[fk, jk] + sk * (X0[fk, _NEXT[jk]] - X0[fk, jk]),
+                           Y0[fk, jk] + sk * (Y0[fk, _NEXT[jk]] - Y0[fk, jk])])
+        t_nearest = T[fk, jk] + sk * (T[fk, _NEXT[jk]] - T[fk, jk])
+        distance = dmin
+        X, Y = X0 - q_star[0], Y0 - q_star[1]
+        s, d2, C = _edge_terms(X, Y)
 
     # (2) heights t at which the line {q* + t e} touches the surface (within tol, laterally).
-    qr = q - q_star
-    heights = []
-    # (2a) edges: nearest point to the line, or both ends for an edge (nearly) parallel to e.
-    ea, eb = qr[e_lo], qr[e_hi]
-    ra = np.linalg.norm(ea, axis=1)
-    rb = np.linalg.norm(eb, axis=1)
-    s, near = _nearest_on_segments_2d(ea, eb)
-    edge_near = np.linalg.norm(near, axis=1) <= tol
-    both = (ra <= tol) & (rb <= tol)
-    heights.append(t[e_lo[both]])
-    heights.append(t[e_hi[both]])
+    # (2a) edges: the point nearest the line, or both ends for an edge (nearly) parallel to e.
+    T_next = T[:, _NEXT]
+    r2 = X * X + Y * Y
+    edge_near = d2 <= tol2
+    both = (r2 <= tol2) & (r2[:, _NEXT] <= tol2)
     one = edge_near & ~both
-    heights.append(t[e_lo[one]] + s[one] * (t[e_hi[one]] - t[e_lo[one]]))
+    heights = [T[both], T_next[both], T[one] + s[one] * (T_next[one] - T[one])]
     if not hit:                         # the nearest edge itself, whatever rounding says
-        heights.append(np.atleast_1d(t[e_lo[k]] + s[k] * (t[e_hi[k]] - t[e_lo[k]])))
-    # (2b) face interiors whose projection contains q* with a margin: barycentric height.
-    tri_q = qr[f]
-    c0 = _cross2(tri_q[:, 0], tri_q[:, 1])       # ∝ weight of vertex 2
-    c1 = _cross2(tri_q[:, 1], tri_q[:, 2])       # ∝ weight of vertex 0
-    c2 = _cross2(tri_q[:, 2], tri_q[:, 0])       # ∝ weight of vertex 1
-    area2 = c0 + c1 + c2
+        heights.append(np.array([t_nearest]))
+    # (2b) faces whose projection contains q*: the barycentric height, a convex combination of
+    #      the vertex heights, hence a true surface point (also for grazing or steep faces).
+    #      For a face (nearly) parallel to e the weights are rounding noise: keep a height only
+    #      if its barycentric point really projects onto q*; such faces count through (2a).
+    area2 = C.sum(axis=1)
     orient = np.sign(area2)
-    l01 = np.linalg.norm(tri_q[:, 1] - tri_q[:, 0], axis=1)
-    l12 = np.linalg.norm(tri_q[:, 2] - tri_q[:, 1], axis=1)
-    l20 = np.linalg.norm(tri_q[:, 0] - tri_q[:, 2], axis=1)
-    margin = ((orient != 0) & (orient * c0 > tol * l01) & (orient * c1 > tol * l12)
-              & (orient * c2 > tol * l20))
-    if margin.any():
-        tf = t[f[margin]]
-        heights.append((c1[margin] * tf[:, 0] + c2[margin] * tf[:, 1] + c0[margin] * tf[:, 2])
-                       / area2[margin])
+    contains = (orient != 0) & ((orient[:, None] * C) >= 0).all(axis=1)
+    if contains.any():
+        idx = np.flatnonzero(contains)
+        lam = C[idx][:, [1, 2, 0]] / area2[idx, None]       # weights of vertices 0, 1, 2
+        rx = (lam * X[idx]).sum(axis=1)
+        ry = (lam * Y[idx]).sum(axis=1)
+        good = rx * rx + ry * ry <= tol2
+        contains[idx[~good]] = False
+        heights.append((lam[good] * T[idx[good]]).sum(axis=1))
     h = np.sort(np.concatenate(heights))
     if h.size == 0:                     # cannot happen for a closed mesh; be safe anyway
-        h = np.atleast_1d(t[e_lo[k]] + s[k] * (t[e_hi[k]] - t[e_lo[k]]))
+        h = np.array([T[np.unravel_index(int(np.argmin(d2)), d2.shape)]])
 
     # (3) merge contacts closer than tol into clusters [lo, hi].
     breaks = np.flatnonzero(np.diff(h) > tol)
     cl_lo = h[np.concatenate(([0], breaks + 1))]
     cl_hi = h[np.concatenate((breaks, [h.size - 1]))]
 
-    # (4) classify each gap between consecutive clusters: on the surface, inside, or outside.
-    gap_in = np.zeros(max(cl_lo.size - 1, 0), dtype=bool)
+    # (4) classify each gap between consecutive clusters: on the surface (within tol of a face
+    #     near the line), else inside or outside by the generalized winding number.
+    gap_in = np.zeros(cl_lo.size - 1, dtype=bool)
     if gap_in.size:
         mid_t = 0.5 * (cl_hi[:-1] + cl_lo[1:])
-        cand = margin | edge_near[face_edge].any(axis=1)
-        inside_tri = ((c0 >= 0) & (c1 >= 0) & (c2 >= 0)) | ((c0 <= 0) & (c1 <= 0) & (c2 <= 0))
-        cand |= inside_tri & (orient != 0)
-        pv_rel = np.column_stack((qr, t))
-        cidx = np.flatnonzero(cand)
+        cidx = np.flatnonzero(contains | edge_near.any(axis=1))
         if cidx.size:
-            tri_c = pv_rel[f[cidx]]
-            mrel = np.column_stack((np.zeros((gap_in.size, 2)), mid_t))
+            tri_c = np.stack((X[cidx], Y[cidx], T[cidx]), axis=-1)      # (C, 3 vertices, 3)
+            mrel = np.zeros((gap_in.size, 3))
+            mrel[:, 2] = mid_t
             dist = _point_triangle_distance(np.repeat(mrel, cidx.size, axis=0),
                                             np.tile(tri_c, (gap_in.size, 1, 1)))
             gap_in = (dist.reshape(gap_in.size, cidx.size) <= tol).any(axis=1)
         rest = np.flatnonzero(~gap_in)
         if rest.size:
-            mrel = np.column_stack((np.zeros((rest.size, 2)), mid_t[rest]))
-            wn = _winding_numbers(mrel, pv_rel[f])
-            gap_in[rest] = np.abs(wn) > 0.5
+            gap_in[rest] = np.abs(_winding_numbers_on_axis(X, Y, T, mid_t[rest])) > 0.5
 
     # (5) runs of clusters joined by inside gaps are the pieces of the set.
     pieces = []
@@ -364,9 +387,13 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
         return centre + local @ frame.T
 
     if not np.any(lengths > tol):
-        p = to_3d(np.atleast_1d(0.5 * (pieces_arr[0, 0] + pieces_arr[0, 1])))
-        return MinSpeedSet("point", p, float(distance), np.zeros((0, 2, 3)))
-    segs = to_3d(pieces_arr.reshape(-1)).reshape(-1, 2, 3)
-    kind = "segment_on_axis" if hit else "segment_near_axis"
-    longest = int(np.argmax(lengths))
-    return MinSpeedSet(kind, segs[longest].copy(), float(distance), segs)
+        kind = "point"
+        points = to_3d(np.atleast_1d(0.5 * (pieces_arr[0, 0] + pieces_arr[0, 1])))
+        segs = np.zeros((0, 2, 3))
+    else:
+        kind = "segment_on_axis" if hit else "segment_near_axis"
+        segs = to_3d(pieces_arr.reshape(-1)).reshape(-1, 2, 3)
+        points = segs[int(np.argmax(lengths))].copy()
+    points.setflags(write=False)
+    segs.setflags(write=False)
+    return MinSpeedSet(kind, points, float(distance), segs)
