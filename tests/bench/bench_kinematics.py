@@ -4,7 +4,8 @@
 
 Prints, each beside a naive baseline measured in the same run (``naive.py``):
 * one full ``analyze`` of 3 points with accelerations (Example 8.3.1), median µs per call,
-  against a straightforward implementation that uses ``np.linalg.solve``/``svd``/``cond``;
+  against a straightforward implementation of the same result (``naive.py``: one numpy call
+  per formula, ``np.linalg.solve`` per system, ``svd``/``cond`` for the degeneracy tests);
 * ω for 10⁶ point triples in one batch (solves/s), against a batched ``np.linalg.solve``.
 Goals (issue 2): single analyze ≥ 3× faster than its baseline; batch ≥ 2×10⁶ solves/s.
 Runs on one core: set OMP/OPENBLAS threads to 1 before numpy loads.
@@ -58,7 +59,7 @@ def main() -> None:
 
     ours = analyze(PLATE_P, PLATE_V, PLATE_A)
     base = naive_analyze(PLATE_P, PLATE_V, PLATE_A)
-    assert np.allclose(ours.omega, base["omega"]) and np.allclose(ours.omega_dot, base["omega_dot"])
+    assert np.allclose(ours.omega, base.omega) and np.allclose(ours.omega_dot, base.omega_dot)
 
     ours_s, base_s = [], []
     for _ in range(args.repeat):  # interleaved, so load changes hit both alike

@@ -1,14 +1,18 @@
-"""A straightforward implementation of the same analysis, as the benchmark's baseline.
+"""A straightforward implementation of :func:`kinematics.analyze`: the benchmark's baseline and,
+in the tests, an independent cross-check.
 
-Textbook formulas, one numpy call per step, ``np.linalg.solve`` for every linear system,
-``np.linalg.svd`` / ``np.linalg.cond`` for the degeneracy tests and Python loops over pairs.
-It computes what :func:`kinematics.analyze` returns (minus message strings); the benchmark
-checks that both agree before timing them.
+Textbook formulas as numpy expressions, one call per step: ``np.linalg.solve`` for every
+linear system, ``np.linalg.svd`` for collinearity, ``np.linalg.cond`` for D, ``np.cross``,
+Python loops over the pairs. It builds the same result types as ``analyze`` (without the
+warnings and the body's minimum-speed set), so that the two can be compared field by field.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from kinematics.analysis import fmt
+from kinematics.results import Analysis, Compatibility, PairCheck, ScrewAxis, TraceForm
 
 
 def _cpm(w: np.ndarray) -> np.ndarray:
@@ -19,55 +23,97 @@ def _vect(A: np.ndarray) -> np.ndarray:
     return 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
 
 
-def naive_analyze(p: np.ndarray, v: np.ndarray, a: np.ndarray | None, tol: float = 1e-9) -> dict:
+def _compat(S, scale, pairs, trace_value, null, tol, message) -> Compatibility:
+    residual = np.linalg.norm(S) / scale if scale > 0 else 0.0
+    compatible = bool(residual <= tol)
+    bad = () if compatible else tuple(pc for pc in pairs if not pc.agrees)
+    if not compatible and not bad:
+        bad = (max(pairs, key=lambda pc: pc.mismatch),)
+    return Compatibility(compatible, float(residual), S / scale if scale > 0 else 0 * S,
+                         abs(trace_value) / scale if scale > 0 else 0.0, null, pairs, bad, tol,
+                         tuple(message(pc) for pc in bad))
+
+
+def naive_analyze(p: np.ndarray, v: np.ndarray, a: np.ndarray | None,
+                  tol: float = 1e-9) -> Analysis:
     n = len(p)
     c, cd = np.mean(p, axis=0), np.mean(v, axis=0)
     P, Pd = (p - c).T, (v - cd).T
+    nPd = np.linalg.norm(Pd)
+    nPd = nPd if nPd > tol * np.linalg.norm(v) else 0.0
     s = np.linalg.svd(P, compute_uv=False)
-    collinear = s[1] < 1e-6 * s[0]
+    collinear = bool(s[0] == 0 or s[1] < 1e-6 * s[0])
     S = P.T @ Pd + Pd.T @ P
-    residual = np.linalg.norm(S) / (2 * np.linalg.norm(P) * np.linalg.norm(Pd))
-    scale = np.linalg.norm(Pd) / np.sqrt(n)
+    scale = nPd / np.sqrt(n)
     pairs = []
     for i in range(n):
         for j in range(i + 1, n):
             u = (p[j] - p[i]) / np.linalg.norm(p[j] - p[i])
-            pairs.append(abs(np.dot(u, v[j]) - np.dot(u, v[i])) / scale)
+            ai, aj = float(np.dot(u, v[i])), float(np.dot(u, v[j]))
+            m = abs(aj - ai) / scale if scale > 0 else 0.0
+            pairs.append(PairCheck(i, j, ai, aj, 0.0, m, m <= tol))
     R = P @ P.T
     J = np.trace(R) * np.eye(3) - R
-    omega = np.linalg.solve(J, 2 * _vect(Pd @ P.T))
-    null_v = np.linalg.norm(Pd.T @ omega) / (np.linalg.norm(Pd) * np.linalg.norm(omega))
-    D = 0.5 * (np.trace(P) * np.eye(3) - P)
-    rcond = 1 / np.linalg.cond(D)
-    omega_t = np.linalg.solve(D, _vect(Pd)) if rcond > 1e-9 else None
-    w2 = omega @ omega
-    pitch = omega @ cd / w2
-    q = c + np.cross(omega, cd) / w2
-    point = q - (q @ omega) / w2 * omega
-    out = dict(collinear=collinear, residual=residual, pairs=pairs, omega=omega, null_v=null_v,
-               rcond=rcond, omega_trace=omega_t, pitch=pitch, point=point,
-               direction=omega / np.linalg.norm(omega), trace_res=np.trace(P @ Pd.T))
+    omega = None if collinear else np.linalg.solve(J, 2 * _vect(Pd @ P.T))
+    omega_zero = omega is not None and (nPd == 0 or np.linalg.norm(omega) * np.linalg.norm(P)
+                                        <= tol * np.linalg.norm(v))
+    if omega_zero:
+        omega = np.zeros(3)
+    null = None
+    if omega is not None and not omega_zero:
+        null = np.linalg.norm(Pd.T @ omega) / (np.linalg.norm(Pd) * np.linalg.norm(omega))
+    velocity = _compat(S, 2 * np.linalg.norm(P) * nPd, tuple(pairs), np.trace(P @ Pd.T), null,
+                       tol, lambda pc: f"ṗ{pc.i + 1} and ṗ{pc.j + 1} have different components "
+                       f"along P{pc.i + 1}P{pc.j + 1}: {fmt(pc.along_i)} vs {fmt(pc.along_j)}")
+    axis = None
+    if omega is not None and not omega_zero:
+        w2 = omega @ omega
+        pitch = float(omega @ cd / w2)
+        q = c + np.cross(omega, cd) / w2
+        axis = ScrewAxis(omega / np.linalg.norm(omega), q - (q @ omega) / w2 * omega, pitch,
+                         abs(pitch) * np.sqrt(w2), pitch * omega)
+    D = 0.5 * (np.trace(P) * np.eye(3) - P) if n == 3 else None
+    rcond = 1 / np.linalg.cond(D) if n == 3 else float("nan")
+    singular = bool(rcond < 1e-9)
+    omega_t = omega_dot_t = omega_dot = acceleration = None
+    if n == 3 and not singular:
+        omega_t = np.linalg.solve(D, _vect(Pd))
     if a is not None:
         cdd = np.mean(a, axis=0)
         Pdd = (a - cdd).T
+        nPdd = np.linalg.norm(Pdd)
+        nPdd = nPdd if nPdd > tol * np.linalg.norm(a) else 0.0
         S2 = Pdd.T @ P + 2 * Pd.T @ Pd + P.T @ Pdd
-        res2 = np.linalg.norm(S2) / (2 * np.linalg.norm(P) * np.linalg.norm(Pdd)
-                                     + 2 * np.linalg.norm(Pd) ** 2)
+        scale2 = nPdd / np.sqrt(n) + scale**2 / (np.linalg.norm(P) / np.sqrt(n))
         pairs2 = []
         for i in range(n):
             for j in range(i + 1, n):
                 d = p[j] - p[i]
                 u = d / np.linalg.norm(d)
-                need = -np.dot(v[j] - v[i], v[j] - v[i]) / np.linalg.norm(d)
-                pairs2.append(np.dot(u, a[j]) - np.dot(u, a[i]) - need)
-        Om = _cpm(omega)
-        W = Pdd - Om @ Om @ P
-        omega_dot = np.linalg.solve(J, 2 * _vect(Pdd @ P.T - Om @ Om @ R))
-        omega_dot_t = np.linalg.solve(D, _vect(W)) if rcond > 1e-9 else None
-        null_a = np.linalg.norm(W.T @ omega_dot) / (np.linalg.norm(W) * np.linalg.norm(omega_dot))
-        out.update(residual_a=res2, pairs_a=pairs2, omega_dot=omega_dot,
-                   omega_dot_trace=omega_dot_t, null_a=null_a)
-    return out
+                need = float(-np.dot(v[j] - v[i], v[j] - v[i]) / np.linalg.norm(d))
+                ai, aj = float(np.dot(u, a[i])), float(np.dot(u, a[j]))
+                m = abs(aj - ai - need) / scale2 if scale2 > 0 else 0.0
+                pairs2.append(PairCheck(i, j, ai, aj, need, m, m <= tol))
+        null2 = None
+        if omega is not None:
+            Om = _cpm(omega)
+            W = Pdd - Om @ Om @ P
+            if not collinear:
+                omega_dot = np.linalg.solve(J, 2 * _vect(Pdd @ P.T - Om @ Om @ R))
+                null2 = (np.linalg.norm(W.T @ omega_dot)
+                         / (np.linalg.norm(W) * np.linalg.norm(omega_dot)))
+            if n == 3 and not singular:
+                omega_dot_t = np.linalg.solve(D, _vect(W))
+        acceleration = _compat(
+            S2, 2 * np.linalg.norm(P) * nPdd + 2 * nPd**2, tuple(pairs2),
+            np.trace(P @ Pdd.T) + nPd**2, null2, tol,
+            lambda pc: f"p̈{pc.i + 1} and p̈{pc.j + 1} along P{pc.i + 1}P{pc.j + 1}: "
+                       f"{fmt(pc.along_i)} vs {fmt(pc.along_j)}")
+    trace_form = TraceForm(n == 3, singular, rcond, "singular" if singular else None,
+                           omega_t, omega_dot_t)
+    return Analysis(n, p, v, a, c, cd, None if a is None else np.mean(a, axis=0), collinear,
+                    omega, omega is not None and not velocity.compatible, bool(omega_zero),
+                    velocity, trace_form, axis, None, omega_dot, acceleration, None, None, tol, ())
 
 
 def naive_batch_omega(p: np.ndarray, v: np.ndarray) -> np.ndarray:
