@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -103,7 +104,7 @@ def _compatibility(
     trace_value: float,
     null_space_residual: float | None,
     tol: float,
-    message: "callable",
+    message: Callable[[PairCheck], str],
 ) -> Compatibility:
     S_arr = np.array(S)
     norm_S = math.sqrt(float(np.vdot(S_arr, S_arr)))

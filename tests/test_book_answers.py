@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from kinematics import analyze, omega_dot_robust, omega_dot_trace, omega_robust, omega_trace
 from kinematics.acceleration import W_matrix
