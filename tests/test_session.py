@@ -1,0 +1,384 @@
+"""A session without a browser: a real viser server (port 0), a stand-in for the client
+handle, and the session's own handlers called directly. Plus the panel's HTML helpers and
+the command line of app.py.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Iterator
+
+import numpy as np
+import pytest
+import viser
+
+from scenes.panel import about_html, errors_html, field_label, results_html, Units
+from scenes.presets import load_presets
+from scenes.session import FieldError, Session, State, VectorEntry, parse_vector
+PRESETS = load_presets()
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+class FakeClient:
+    """What a Session uses of a viser ClientHandle, backed by a real (shared) server."""
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.server = server
+        self.scene = server.scene
+        self.gui = server.gui
+        self.camera = SimpleNamespace(position=None, look_at=None, up_direction=None)
+        self.client_id = 0
+        self.flushes = 0
+
+    def atomic(self) -> Any:
+        return self.server.atomic()
+
+    def flush(self) -> None:
+        self.flushes += 1
+        self.server.flush()
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[viser.ViserServer]:
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        yield srv
+    finally:
+        srv.stop()
+
+
+@contextmanager
+def make_session(server: viser.ViserServer, preset_id: str) -> Iterator[Session]:
+    server.scene.reset()
+    server.gui.reset()
+    session = Session(FakeClient(server), PRESETS, preset_id)  # type: ignore[arg-type]
+    try:
+        yield session
+    finally:
+        session.close()
+
+
+def drag_event(handle: Any, position: np.ndarray, phase: str = "update") -> Any:
+    """What viser passes to a gizmo callback when the browser moves it."""
+    handle._impl.position = np.asarray(position, float)
+    return SimpleNamespace(client=object(), client_id=1, target=handle, phase=phase)
+
+
+def fire_gizmo(session: Session, index: int, position: np.ndarray, phase: str = "update"
+               ) -> None:
+    """Run the gizmo's registered on_update callbacks, as viser's thread pool does."""
+    gizmo = session.view.gizmos[index]
+    for cb in gizmo._impl_aux.update_cb:
+        cb(drag_event(gizmo, position, phase))
+
+
+# ----------------------------------------------------------------------------- parsing
+
+
+def test_parse_vector_exact_and_decimal() -> None:
+    values, exact = parse_vector("sqrt(2)/2, 0, -1/2", "v")
+    assert np.allclose(values, [np.sqrt(2) / 2, 0, -0.5])
+    assert exact is not None and str(exact[0]) == "sqrt(2)/2"
+    values, exact = parse_vector("[1, −1, 1]", "v")  # brackets and the real minus sign
+    assert np.allclose(values, [1, -1, 1]) and exact is not None
+    values, _ = parse_vector("(0.5, 2.5e-1, 3)", "v")
+    assert np.allclose(values, [0.5, 0.25, 3])
+
+
+def test_parse_vector_errors_point_at_the_character() -> None:
+    text = "1, 2sqrt(3), 0"
+    with pytest.raises(FieldError) as info:
+        parse_vector(text, "v")
+    assert info.value.position is not None and text[info.value.position] == "s"
+    assert "implicit multiplication" in info.value.reason
+    text = "__import__('os'), 0, 0"
+    with pytest.raises(FieldError) as info:
+        parse_vector(text, "v")
+    assert info.value.position == 0
+    with pytest.raises(FieldError, match="3 components"):
+        parse_vector("1, 2", "v")
+    with pytest.raises(FieldError, match="empty"):
+        parse_vector("1, , 2", "v")
+    with pytest.raises(FieldError, match="division by zero"):
+        parse_vector("1/0, 0, 0", "v")
+
+
+# ----------------------------------------------------------------------------- session
+
+
+def test_preset_loads_with_results(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        a = s.results.analysis
+        assert a.velocity.compatible
+        assert np.allclose(a.omega, [1, -1, 1])
+        assert s.wait_exact()
+        assert [int(x) for x in s.exact["omega"]] == [1, -1, 1]
+        html = s.panel.results.content
+        assert 'aria-label="(1, −1, 1)"' in html
+        assert "Velocities compatible" in html
+        # The fields show the preset's exact text.
+        assert s.panel.fields[("velocities", 2)].value == "-1, 0, 1"
+
+
+def test_drag_update_recomputes_omega(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        before = s.results.analysis.omega.copy()
+        tip = s.view.gizmo_position("velocities", 0, s.state)
+        fire_gizmo(s, 0, tip, "start")
+        fire_gizmo(s, 0, tip + np.array([0.0, 0.0, 0.3]), "update")
+        a = s.results.analysis
+        assert not np.allclose(a.omega, before)
+        assert not a.velocity.compatible and a.omega_is_fit
+        v = s.state.vectors["velocities"][0]
+        assert v.exact is None and v.values[2] > 0
+        # The field follows the handle; the scene marks the disagreeing pair.
+        assert s.panel.fields[("velocities", 0)].value == v.text
+        bad = {(pc.i, pc.j) for pc in a.velocity.mismatched_pairs}
+        assert bad
+        for pair in bad:
+            line, label = s.view.pairs[pair]
+            assert line.visible and label.visible and label.text.startswith("✖")
+        assert "best rigid fit (least squares)" in s.view.axis_label.text
+        assert s.view.axis_dashed.visible and not s.view.axis_solid.visible
+        assert "fit" in s.view.omega_label.text
+        assert 'class="verdict bad"' in s.panel.results.content
+        assert "Velocities incompatible" in s.panel.results.content
+        fire_gizmo(s, 0, tip, "end")  # back where it started: compatible again
+        assert s.results.analysis.velocity.compatible
+        assert not any(line.visible for line, _ in s.view.pairs.values())
+
+
+def test_concurrent_drag_events_end_in_the_last_pose(server: viser.ViserServer) -> None:
+    """viser runs gizmo callbacks in a thread pool: events may overlap. The session lock
+    serialises them and the release event leaves the data at the final pose."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with make_session(server, "example-8.2.1c") as s:
+        gizmo = s.view.gizmos[1]
+        tip = s.view.gizmo_position("velocities", 1, s.state)
+        final = tip + np.array([0.1, 0.2, -0.1])
+
+        def fire(k: int) -> None:
+            event = SimpleNamespace(client=object(), client_id=1, target=SimpleNamespace(
+                position=tip + 0.001 * k), phase="update")
+            for cb in gizmo._impl_aux.update_cb:
+                cb(event)
+
+        with ThreadPoolExecutor(max_workers=8) as pool:
+            list(pool.map(fire, range(64)))
+        fire_gizmo(s, 1, final, "end")
+        expected = s.view.value_from_gizmo("velocities", 1, final, s.state)
+        assert np.allclose(s.state.vectors["velocities"][1].values, expected)
+        assert np.allclose(s.results.analysis.velocities[1], expected)
+        assert s.panel.fields[("velocities", 1)].value == s.state.vectors["velocities"][1].text
+
+
+def test_drag_points_mode_moves_the_point(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        s.set_drag_mode("points")
+        p = s.state.vectors["points"][2].values.copy()
+        assert np.allclose(s.view.gizmos[2].position, p)
+        fire_gizmo(s, 2, p + np.array([0.2, 0.0, 0.0]))
+        assert np.allclose(s.state.vectors["points"][2].values, p + [0.2, 0, 0])
+        assert np.allclose(s.results.analysis.points[2], p + [0.2, 0, 0])
+
+
+def test_bad_expression_leaves_state_unchanged(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        state, results = s.state, s.results
+        assert not s.edit_field("velocities", 0, "2sqrt(3), 1, 0")
+        assert s.state is state and s.results is results
+        label = field_label("velocities", "P1")
+        assert s.panel.fields[("velocities", 0)].label == f"{label} ⚠"
+        assert "implicit multiplication" in s.panel.errors.content
+        assert not s.edit_field("velocities", 0, "__import__('os'), 0, 0")
+        assert s.state is state
+        assert s.edit_field("velocities", 0, "1, 1, 0")
+        assert s.panel.fields[("velocities", 0)].label == label
+        assert s.panel.errors.content == ""
+
+
+def test_typed_edit_changes_the_verdict(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        assert s.edit_field("velocities", 1, "0, 0, 1")
+        comp = s.results.analysis.velocity
+        assert not comp.compatible
+        assert any("ṗ1 and ṗ2" in m for m in comp.messages)
+        assert s.state.vectors["velocities"][1].exact is not None
+        assert s.edit_field("velocities", 1, "0, 1, 1")
+        assert s.results.analysis.velocity.compatible
+
+
+def test_server_side_field_update_does_not_loop(server: viser.ViserServer) -> None:
+    """Assigning a field's value from the server runs its callbacks with client None:
+    they must not be taken for a student's edit."""
+    with make_session(server, "example-8.2.1c") as s:
+        state = s.state
+        s.panel.fields[("velocities", 0)].value = "9, 9, 9"
+        assert s.state is state
+
+
+def test_reset_restores_the_preset(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        s.edit_field("velocities", 1, "0, 0, 1")
+        s.reset()
+        assert s.results.analysis.velocity.compatible
+        assert s.panel.fields[("velocities", 1)].value == "0, 1, 1"
+
+
+def test_every_preset_loads_and_renders(server: viser.ViserServer) -> None:
+    with make_session(server, next(iter(PRESETS))) as s:
+        for preset_id, preset in PRESETS.items():
+            s.load_preset(preset_id)
+            assert s.results.error is None, (preset_id, s.results.error)
+            html = s.panel.results.content
+            assert "Cannot analyse" not in html
+            assert preset.title.split()[0] in s.panel.about.content
+            if preset.moments is not None:
+                assert s.results.wrench is not None and "force f" in html
+            assert len(s.panel.fields) == sum(
+                3 if getattr(preset, k) is not None else 0
+                for k in ("points", "velocities", "accelerations", "moments"))
+
+
+def test_trace_singularity_and_collinear_flags(server: viser.ViserServer) -> None:
+    with make_session(server, "exercise-8.2") as s:
+        assert s.results.analysis.trace_form.singular
+        assert "singular: D is singular here although the points are not collinear" in \
+            s.panel.results.content
+    with make_session(server, "demo-8.3-collinear") as s:
+        assert s.results.analysis.collinear
+        assert "ω not determined" in s.panel.results.content
+        assert "collinear" in s.panel.results.content
+        assert "⚠ points collinear" in s.view.verdict.text
+
+
+def test_units_of_exercise_8_13() -> None:
+    units = Units(PRESETS["exercise-8.13"])
+    assert (units.length, units.velocity, units.omega) == ("mm", "mm/s", "rad/s")
+
+
+def test_drag_latency(server: viser.ViserServer, capsys: Any) -> None:
+    """Gizmo "update" event -> analysis -> view + panel update -> flush, server side."""
+    with make_session(server, "example-8.2.1c") as s:
+        tip = s.view.gizmo_position("velocities", 0, s.state)
+        fire_gizmo(s, 0, tip, "start")
+        for k in range(200):
+            fire_gizmo(s, 0, tip + 0.002 * (k + 1) * np.array([0.0, 0.3, 1.0]))
+        fire_gizmo(s, 0, tip, "end")
+        samples = list(s.timing.samples)
+    median_ms = statistics.median(samples) * 1e3
+    with capsys.disabled():
+        print(f"\n[latency] 3-point preset, {len(samples)} drag updates: median "
+              f"{median_ms:.2f} ms, p95 {np.percentile(samples, 95) * 1e3:.2f} ms")
+    assert len(samples) >= 200
+    assert median_ms < 50.0
+
+
+# ----------------------------------------------------------------------------- HTML
+
+
+def test_preset_text_is_escaped() -> None:
+    evil = "<img src=x onerror=alert(1)>"
+    preset = SimpleNamespace(
+        id="x", kind="demo", number="1", title=evil, summary=evil, units={"length": evil},
+        reconstructed=evil,
+        parts=(SimpleNamespace(label=evil, question=evil),))
+    html = about_html(preset)
+    assert "<img" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
+
+
+def test_user_text_is_escaped_in_errors() -> None:
+    state = State("x", ["<b>P1</b>"], {"velocities": [VectorEntry("", np.zeros(3), None)]})
+    err = FieldError("bad <script>", "<script>alert(1)</script>", 0)
+    html = errors_html({("velocities", 0): err}, state)
+    assert "<script>" not in html and "&lt;script&gt;" in html and "<b>P1" not in html
+
+
+def test_results_escape_labels(server: viser.ViserServer) -> None:
+    from scenes.session import Results, compute
+
+    state = State("x", ["<i>A</i>", "B", "C"], {
+        "points": [VectorEntry("", np.array(p, float), None)
+                   for p in ([0, 0, 0], [0, 1, 0], [0, 1, 1])],
+        "velocities": [VectorEntry("", np.array(v, float), None)
+                       for v in ([1, 1, 0], [1, 0, 1], [-1, 0, 1])],
+    })
+    results = compute(state, None)
+    assert isinstance(results, Results) and not results.analysis.velocity.compatible
+    html = results_html(results, Units(None))
+    assert "<i>A</i>" not in html and "&lt;i&gt;A&lt;/i&gt;" in html
+
+
+# ----------------------------------------------------------------------------- app.py
+
+
+def run_app(*args: str, timeout: float = 30) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "app.py"), *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_app_unknown_preset_is_a_one_line_error() -> None:
+    result = run_app("--port", str(free_port()), "--preset", "no-such-preset")
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "unknown preset 'no-such-preset'" in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+def test_app_port_in_use_is_a_one_line_error() -> None:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.listen()
+        port = sock.getsockname()[1]
+        result = run_app("--port", str(port))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"port {port}" in lines[0] and "in use" in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+def test_app_help() -> None:
+    result = run_app("--help")
+    assert result.returncode == 0
+    for flag in ("--host", "--port", "--preset"):
+        assert flag in result.stdout
+
+
+def test_app_serves_and_stops(tmp_path: Any) -> None:
+    import urllib.request
+
+    port = free_port()
+    out_path = tmp_path / "out.txt"
+    with open(out_path, "w") as out:
+        proc = subprocess.Popen([sys.executable, str(ROOT / "app.py"), "--port", str(port)],
+                                cwd=ROOT, stdout=out, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while f"http://localhost:{port}" not in out_path.read_text():
+            assert proc.poll() is None, proc.communicate()[1]
+            assert time.monotonic() < deadline, "the app did not print its URL"
+            time.sleep(0.2)
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as resp:
+            assert resp.status == 200
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
