@@ -411,7 +411,7 @@ class Session:
             if self.drag_mode not in self.drag_modes():
                 self.drag_mode = self.drag_modes()[0]
             with self.client.atomic():
-                self.view.build(self.state, self._body_mesh, self.drag_mode)
+                self.view.build(self.state, self._body_mesh)
                 self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode)
             self.results = compute(self.state, self._body_mesh)
             self.view.fit_to_results(self.results)

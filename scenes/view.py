@@ -211,7 +211,7 @@ class View:
             name, radius=radius, color=color, subdivisions=2, visible=visible,
             cast_shadow=False, receive_shadow=False))
 
-    def build(self, state: "State", mesh: "trimesh.Trimesh | None", drag_mode: str) -> None:
+    def build(self, state: "State", mesh: "trimesh.Trimesh | None") -> None:
         """Create this preset's nodes (removing the previous preset's)."""
         for node in self._nodes:
             try:
@@ -619,7 +619,7 @@ class View:
                 self.omega_label.position = tuple(q + sc.angular * np.asarray(w.force))
             self.axis_point.position = tuple(w.line_point)
             self.axis_point.visible = True
-            self.axis_point_label.text = "point of the line nearest O"
+            self.axis_point_label.text = "P₀′"
             self.axis_point_label.position = tuple(w.line_point + np.array([0.02, 0, -0.02]) * L)
             self.axis_point_label.visible = True
             shown = self._arrow(self.axis_velocity, q, w.min_moment, sc.vector)
