@@ -275,7 +275,27 @@ def exact_screw(points: Any, velocities: Any, omega: Any = None) -> dict[str, An
         direction = _simp_matrix(w / sympy.sqrt(norm2), clock)
         pitch = _simp(w.dot(c_dot) / norm2, clock)
         axis_velocity = _simp_matrix(pitch * w, clock)
+        min_speed = _simp(sympy.Abs(pitch) * sympy.sqrt(norm2), clock)
     except (_Timeout, *_COMPUTE_ERRORS):
         return None
     return {"point": point, "direction": direction, "pitch": pitch,
-            "axis_velocity": axis_velocity}
+            "axis_velocity": axis_velocity, "min_speed": min_speed}
+
+
+def exact_wrench(points: Any, moments: Any) -> dict[str, Any] | None:
+    """Exact force, line of action and least moment from moments n_k (Exercises 8.10–8.11).
+
+    With n_k = n_O + p_k × f the moments form a velocity-like field with ω = −f, so
+    f = −2 J⁻¹ vect(M Pᵀ) (robust counterpart of D f = −vect(M)), and the line of action of
+    least moment is that field's screw axis (3.70). Returns ``force``, ``line_point`` (nearest
+    the origin), ``line_direction`` (f/‖f‖), ``min_moment`` ((n·f/‖f‖²) f) and ``pitch``; None
+    when f = 0, on collinear points, inexact inputs or timeout.
+    """
+    w = exact_omega(points, moments)
+    if w is None:
+        return None
+    screw = exact_screw(points, moments, w)
+    if screw is None:
+        return None
+    return {"force": -w, "line_point": screw["point"], "line_direction": -screw["direction"],
+            "min_moment": screw["axis_velocity"], "pitch": -screw["pitch"]}

@@ -317,7 +317,10 @@ def compute_exact(state: State) -> dict[str, Any] | None:
         if state.wrench:
             fn = getattr(symbolic, "exact_wrench", None)
             if fn is not None:
-                out["wrench"] = fn(p, state.exact("moments"))
+                wrench = fn(p, state.exact("moments"))
+                if wrench is not None:
+                    wrench = {k: (list(x) if hasattr(x, "shape") else x) for k, x in wrench.items()}
+                out["wrench"] = wrench
         else:
             v = state.exact("velocities")
             omega = symbolic.exact_omega(p, v)

@@ -231,3 +231,26 @@ def test_a_rigid_screw_motion_with_radicals_is_recovered_exactly(
     offset = screw["point"] - axis_point
     assert all(radical_form(x) == 0 for x in offset.cross(omega))
     assert radical_form(screw["point"].dot(omega)) == 0
+
+
+def test_exact_wrench_of_exercise_8_11_is_the_unit_force_from_P1_to_P4() -> None:
+    from kinematics.symbolic import exact_wrench
+
+    s2, s3, s6 = sympy.sqrt(2), sympy.sqrt(3), sympy.sqrt(6)
+    points = [[0, 0, 0], [sympy.Rational(1, 2), s3 / 2, 0], [-sympy.Rational(1, 2), s3 / 2, 0]]
+    moments = [[-s2 / 4, 0, 0], [3 * s2 / 12, -2 * s6 / 12, 2 * s3 / 12],
+               [3 * s2 / 12, 2 * s6 / 12, -2 * s3 / 12]]
+    w = exact_wrench(points, moments)
+    assert all(sympy.simplify(a - b) == 0 for a, b in zip(w["force"], [0, s3 / 3, s6 / 3]))
+    assert all(sympy.simplify(x) == 0 for x in w["min_moment"])
+    assert all(sympy.simplify(a - b) == 0 for a, b in zip(w["line_point"], [0, s3 / 6, -s6 / 12]))
+
+
+def test_exact_screw_gives_the_minimum_speed() -> None:
+    from kinematics.symbolic import exact_screw
+
+    points = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    # ω = (0, 0, 1) and a translation (0, 0, 2) along it: pitch 2, minimum speed 2
+    velocities = [[0, 0, 2], [0, 1, 2], [-1, 0, 2]]
+    s = exact_screw(points, velocities)
+    assert s["pitch"] == 2 and s["min_speed"] == 2
