@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -158,15 +159,20 @@ def _unit(units: dict[str, str], key: str) -> str:
     return f" {u}" if u else ""
 
 
+def _verdict_lines(what: str, comp: Any) -> list[str]:
+    """"✔ velocities compatible (residual …)" or "✖ … NOT compatible", then the failing pairs."""
+    head = f"✔ {what} compatible" if comp.compatible else f"✖ {what} NOT compatible"
+    return [f"{head} (residual {fmt(comp.residual)}, tolerance {comp.tolerance:g})",
+            *(f"  {m}" for m in comp.messages)]
+
+
 def text_report(problem: Problem, result: Any, title: str = "") -> str:
     """A short readable report, with exact forms where the inputs are exact."""
     u = problem.units
     lines = [title] if title else []
     if problem.kind == "wrench":
         lines.append(f"{len(problem.points)} points, moments given (a wrench, Exercises 8.10–8.11)")
-        lines.append(("✔ moments compatible" if result.compatible else "✖ moments NOT compatible")
-                     + f" (residual {fmt(result.compatibility.residual)})")
-        lines.extend(f"  {m}" for m in result.compatibility.messages)
+        lines.extend(_verdict_lines("moments", result.compatibility))
         lines.append(f"force f = {_v(result.force)}")
         if result.line_point is not None:
             size = float(np.max(np.abs(problem.points)))
@@ -179,10 +185,7 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
         size = float(np.max(np.abs(a.points - a.centroid)))
         speeds = float(np.max(np.abs(a.velocities)))
         lines.append(f"{a.n_points} points" + (" (collinear)" if a.collinear else ""))
-        lines.append(("✔ velocities compatible" if a.velocity.compatible
-                      else "✖ velocities NOT compatible")
-                     + f" (residual {fmt(a.velocity.residual)}, tolerance {a.tolerance:g})")
-        lines.extend(f"  {m}" for m in a.velocity.messages)
+        lines.extend(_verdict_lines("velocities", a.velocity))
         w_unit = " rad/s" if u.get("velocity") else ""
         if a.omega is not None:
             label = "ω (best rigid fit)" if a.omega_is_fit else "ω (robust form, 8.20)"
@@ -207,10 +210,7 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
             lines.append(f"minimum-speed set of the body ({ms.kind}): "
                          + " to ".join(_v(x, size) for x in ms.points))
         if a.acceleration is not None:
-            lines.append(("✔ accelerations compatible" if a.acceleration.compatible
-                          else "✖ accelerations NOT compatible")
-                         + f" (residual {fmt(a.acceleration.residual)})")
-            lines.extend(f"  {m}" for m in a.acceleration.messages)
+            lines.extend(_verdict_lines("accelerations", a.acceleration))
             wd_unit = " rad/s²" if u.get("acceleration") else ""
             if a.omega_dot is not None:
                 label = ("ω̇ (best rigid fit)" if not a.acceleration.compatible or a.omega_is_fit
@@ -273,8 +273,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (KinematicsError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if args.json:
-        print(json.dumps(out, indent=2, ensure_ascii=False))
-    else:
-        print(text_report(problem, result, title))
+    try:
+        if args.json:
+            print(json.dumps(out, indent=2, ensure_ascii=False))
+        else:
+            print(text_report(problem, result, title))
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. piped into `head`: not an error of ours
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the interpreter's flush
     return 0

@@ -189,6 +189,17 @@ def _exact_get(exact: dict[str, Any] | None, key: str) -> Any:
     return exact.get(key)
 
 
+def _trace_cell(tf: Any, value: np.ndarray | None, exact: Any, unit: str) -> str:
+    """The trace-form cell: its value, or why it has none (n ≠ 3, D singular)."""
+    if not tf.applicable:
+        return esc(tf.reason or "needs exactly 3 points")
+    if tf.singular:
+        return f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
+    if value is None:
+        return "—"
+    return vector_html(value, exact) + unit
+
+
 def _screw_field(screw: Any, name: str) -> Any:
     if screw is None:
         return None
@@ -289,15 +300,8 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     rows.append(_row("ω, robust form<br><small>½Jω = vect(ṖPᵀ) (8.20)</small>",
                      (vector_html(a.omega, ex_omega) + omega_unit) if a.omega is not None
                      else "not determined (collinear points)"))
-    if not tf.applicable:
-        trace_cell = esc(tf.reason or "needs exactly 3 points")
-    elif tf.singular:
-        trace_cell = f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
-    elif tf.omega is not None:
-        trace_cell = vector_html(tf.omega, ex_omega_trace) + omega_unit
-    else:
-        trace_cell = "—"
-    rows.append(_row("ω, trace form<br><small>Dω = vect(Ṗ) (8.9)</small>", trace_cell))
+    rows.append(_row("ω, trace form<br><small>Dω = vect(Ṗ) (8.9)</small>",
+                     _trace_cell(tf, tf.omega, ex_omega_trace, omega_unit)))
 
     if a.accelerations is not None:
         ex_wd = _exact_get(exact, "omega_dot")
@@ -307,15 +311,8 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
         rows.append(_row("ω̇, robust form<br><small>(8.33)</small>",
                          (vector_html(a.omega_dot, ex_wd) + wd_unit)
                          if a.omega_dot is not None else "not determined"))
-        if not tf.applicable:
-            cell = esc(tf.reason or "needs exactly 3 points")
-        elif tf.singular:
-            cell = f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
-        elif tf.omega_dot is not None:
-            cell = vector_html(tf.omega_dot, ex_wd_trace) + wd_unit
-        else:
-            cell = "—"
-        rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>", cell))
+        rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>",
+                         _trace_cell(tf, tf.omega_dot, ex_wd_trace, wd_unit)))
     fit_badge = (' <span class="fit-badge">best rigid fit (least squares)</span>' if fit
                  else "")
     out.append(f'<h4>{esc(caption.capitalize())}{fit_badge}</h4>'
