@@ -50,6 +50,15 @@ def fmt(x: float) -> str:
     return text.replace("-", "−")
 
 
+def _points(values: object, name: str, min_points: int) -> np.ndarray:
+    """:func:`~kinematics.matrices.as_point_array`, with a cheaper check for float arrays."""
+    if (type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 2
+            and values.shape[1] == 3 and values.shape[0] >= min_points
+            and math.isfinite(sum(map(sum, values.tolist())))):
+        return values  # NaN or inf anywhere makes the sum so (overflow goes the long way round)
+    return as_point_array(values, name, min_points)
+
+
 @functools.lru_cache(maxsize=64)
 def default_labels(n: int) -> tuple[str, ...]:
     """P1 … Pn."""
@@ -70,30 +79,36 @@ class _Subscripts:
 def _pair_checks(
     p: list[list[float]],
     values: list[list[float]],
-    required: list[float] | None,
+    velocities: list[list[float]] | None,
     scale: float,
     tol: float,
 ) -> tuple[PairCheck, ...]:
-    """Components of ``values`` along each line P_iP_j against the difference rigidity requires
-    (``required`` per pair in the order i < j; ``None`` means 0 for every pair)."""
+    """Components of ``values`` along each line P_iP_j against the difference rigidity requires.
+
+    For velocities (``velocities`` None) the two components must be equal; for accelerations
+    ``u·(p̈_j − p̈_i) = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖`` (the derivative of (p_j − p_i)·(ṗ_j − ṗ_i) = 0).
+    """
     checks = []
     n = len(p)
     inv_scale = 1.0 / scale if scale > 0 else 0.0
-    k = 0
     for i in range(n):
         pi0, pi1, pi2 = p[i]
         vi0, vi1, vi2 = values[i]
         for j in range(i + 1, n):
-            d0, d1, d2 = p[j][0] - pi0, p[j][1] - pi1, p[j][2] - pi2
+            pj = p[j]
+            d0, d1, d2 = pj[0] - pi0, pj[1] - pi1, pj[2] - pi2
             length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             inv = 1.0 / length if length > 0 else 0.0
             vj0, vj1, vj2 = values[j]
             along_i = (d0 * vi0 + d1 * vi1 + d2 * vi2) * inv
             along_j = (d0 * vj0 + d1 * vj1 + d2 * vj2) * inv
-            need = 0.0 if required is None else required[k]
+            need = 0.0
+            if velocities is not None:
+                a, b = velocities[i], velocities[j]
+                e0, e1, e2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+                need = -(e0 * e0 + e1 * e1 + e2 * e2) * inv
             mismatch = abs(along_j - along_i - need) * inv_scale
             checks.append(PairCheck(i, j, along_i, along_j, need, mismatch, mismatch <= tol))
-            k += 1
     return tuple(checks)
 
 
@@ -107,24 +122,25 @@ def _compatibility(
     message: Callable[[PairCheck], str],
 ) -> Compatibility:
     S_arr = np.array(S)
-    norm_S = math.sqrt(float(np.vdot(S_arr, S_arr)))
+    norm_S = math.sqrt(sum([x * x for row in S for x in row]))
     residual = norm_S / scale if scale > 0 else 0.0
     compatible = residual <= tol
-    mismatched = tuple(pc for pc in pairs if not pc.agrees)
     if compatible:
-        mismatched = ()
-    elif not mismatched and pairs:
-        mismatched = (max(pairs, key=lambda pc: pc.mismatch),)
+        mismatched: tuple[PairCheck, ...] = ()
+    else:
+        mismatched = tuple([pc for pc in pairs if not pc.agrees])
+        if not mismatched and pairs:
+            mismatched = (max(pairs, key=lambda pc: pc.mismatch),)
     return Compatibility(
-        compatible=compatible,
-        residual=residual,
-        conditions=S_arr * (1.0 / scale) if scale > 0 else np.zeros_like(S_arr),
-        trace_residual=abs(trace_value) / scale if scale > 0 else 0.0,
-        null_space_residual=null_space_residual,
-        pairs=pairs,
-        mismatched_pairs=mismatched,
-        tolerance=tol,
-        messages=tuple(message(pc) for pc in mismatched),
+        compatible,
+        residual,
+        S_arr * (1.0 / scale) if scale > 0 else np.zeros_like(S_arr),
+        abs(trace_value) / scale if scale > 0 else 0.0,
+        null_space_residual,
+        pairs,
+        mismatched,
+        tol,
+        tuple([message(pc) for pc in mismatched]),
     )
 
 
@@ -149,10 +165,10 @@ def analyze(
     value; collinear points are legitimate data: ``collinear`` is set, ω is ``None`` and a
     warning says why.
     """
-    if not isinstance(tol, (int, float)) or not np.isfinite(tol) or not 0 < tol < 1:
+    if not isinstance(tol, (int, float)) or not math.isfinite(tol) or not 0 < tol < 1:
         raise InputError(f"expected a tolerance between 0 and 1, got {tol!r}", "tol")
-    p = as_point_array(points, "points")
-    v = as_point_array(velocities, "velocities", min_points=1)
+    p = _points(points, "points", 3)
+    v = _points(velocities, "velocities", 1)
     if p.ndim != 2:
         raise InputError(f"expected shape (n, 3), got {p.shape}", "points")
     n = p.shape[0]
@@ -162,7 +178,7 @@ def analyze(
                          "velocities")
     a = None
     if accelerations is not None:
-        a = as_point_array(accelerations, "accelerations", min_points=1)
+        a = _points(accelerations, "accelerations", 1)
         if a.shape != p.shape:
             raise InputError(f"expected {n} accelerations (one per point), got {a.shape[0]}"
                              if a.ndim == 2 else f"expected shape {p.shape}, got {a.shape}",
@@ -175,10 +191,9 @@ def analyze(
 
     warnings: list[str] = []
     pl, vl = p.tolist(), v.tolist()
-    c, c_dot = v3.mean(pl), v3.mean(vl)
-    r = [v3.sub(x, c) for x in pl]  # columns of P (8.4)
-    rd = [v3.sub(x, c_dot) for x in vl]  # columns of Ṗ (8.5)
-    nP2, nPd2, nV2 = v3.sumsq(r), v3.sumsq(rd), v3.sumsq(vl)
+    c, r, nP2 = v3.center(pl)  # centroid (8.1) and the columns of P (8.4)
+    c_dot, rd, nPd2 = v3.center(vl)  # ċ (8.2) and the columns of Ṗ (8.5)
+    nV2 = v3.sumsq(vl)
     nP, nPd, nV = math.sqrt(nP2), math.sqrt(nPd2), math.sqrt(nV2)
     # Relative velocities at round-off level of the speeds themselves: a translation.
     nPd_eff = 0.0 if nPd <= tol * nV else nPd
@@ -264,22 +279,14 @@ def analyze(
     w_cols = None
     if a is not None:
         al = a.tolist()
-        c_ddot = v3.mean(al)
-        rdd = [v3.sub(x, c_ddot) for x in al]  # columns of P̈ (8.22)
-        nPdd, nA = math.sqrt(v3.sumsq(rdd)), math.sqrt(v3.sumsq(al))
+        c_ddot, rdd, nPdd2 = v3.center(al)  # c̈ (8.21c) and the columns of P̈ (8.22)
+        nPdd, nA = math.sqrt(nPdd2), math.sqrt(v3.sumsq(al))
         nPdd_eff = nPdd if nPdd > tol * nA else 0.0
         Ka, Kv = v3.gram(r, rdd), v3.gram(rd, rd)  # PᵀP̈, ṖᵀṖ
         S_a = [[Ka[i][j] + Ka[j][i] + 2.0 * Kv[i][j] for j in range(n)] for i in range(n)]
-        # pair condition: u·(p̈_j − p̈_i) = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖
-        required = []
-        for i in range(n):
-            for j in range(i + 1, n):
-                dv = v3.sub(vl[j], vl[i])
-                length = v3.norm(v3.sub(pl[j], pl[i]))
-                required.append(-v3.dot(dv, dv) / length if length > 0 else 0.0)
         rms_r = nP / math.sqrt(n)
         acc_scale = nPdd_eff / math.sqrt(n) + (rel_speed_rms**2 / rms_r if rms_r > 0 else 0.0)
-        a_pairs = _pair_checks(pl, al, required, acc_scale, tol)
+        a_pairs = _pair_checks(pl, al, vl, acc_scale, tol)
         null_a = None
         if omega_t is not None:
             # columns of W = P̈ − Ω²P (8.24b); Ω²x = ω × (ω × x)

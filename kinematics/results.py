@@ -33,7 +33,7 @@ class PairCheck(NamedTuple):
     agrees: bool
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Compatibility:
     """Verdict of a compatibility test (Thm 8.2.2 / eq. 8.28) with its diagnosis."""
 
@@ -53,7 +53,7 @@ class Compatibility:
     """One plain-words sentence per failing pair (empty when compatible)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TraceForm:
     """The trace formulation D ω = vect(Ṗ) (8.9–8.12) and D ω̇ = vect(W) (8.26–8.27).
 
@@ -69,7 +69,7 @@ class TraceForm:
     omega_dot: np.ndarray | None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ScrewAxis:
     """Instantaneous screw axis (Sect. 3.4, eq. 3.70), from ω and the centroid's velocity."""
 
@@ -85,7 +85,7 @@ class ScrewAxis:
     """pitch·ω: the velocity of every point of the axis."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Analysis:
     """Everything the chapter computes from one set of point data."""
 

@@ -145,3 +145,15 @@ def sum_dot_sq(rows: Sequence[Sequence[float]], w: Sequence[float]) -> float:
         d = x * w0 + y * w1 + z * w2
         s += d * d
     return s
+
+
+def center(rows: Sequence[Sequence[float]]) -> tuple[Vec, list[Vec], float]:
+    """The mean m of the rows, the rows minus m, and Σ‖row − m‖² (one pass for the offsets)."""
+    m0, m1, m2 = mean(rows)
+    out = []
+    s = 0.0
+    for x, y, z in rows:
+        a, b, c = x - m0, y - m1, z - m2
+        out.append((a, b, c))
+        s += a * a + b * b + c * c
+    return (m0, m1, m2), out, s
