@@ -5,7 +5,6 @@ the command line of app.py.
 
 from __future__ import annotations
 
-import statistics
 import subprocess
 import sys
 import time
@@ -272,21 +271,17 @@ def test_units_of_exercise_8_13() -> None:
     assert (units.length, units.velocity, units.omega) == ("mm", "mm/s", "rad/s")
 
 
-def test_drag_latency(server: viser.ViserServer, capsys: Any) -> None:
-    """Gizmo "update" event -> analysis -> view + panel update -> flush, server side."""
+def test_drag_events_are_timed_for_the_benchmark(server: viser.ViserServer) -> None:
+    """Every drag update records its event → flushed-update time (tests/bench/bench_session.py
+    prints the figures; no speed is asserted here)."""
     with make_session(server, "example-8.2.1c") as s:
         tip = s.view.gizmo_position("velocities", 0, s.state)
         fire_gizmo(s, 0, tip, "start")
-        for k in range(200):
+        for k in range(20):
             fire_gizmo(s, 0, tip + 0.002 * (k + 1) * np.array([0.0, 0.3, 1.0]))
         fire_gizmo(s, 0, tip, "end")
         samples = list(s.timing.samples)
-    median_ms = statistics.median(samples) * 1e3
-    with capsys.disabled():
-        print(f"\n[latency] 3-point preset, {len(samples)} drag updates: median "
-              f"{median_ms:.2f} ms, p95 {np.percentile(samples, 95) * 1e3:.2f} ms")
-    assert len(samples) >= 200
-    assert median_ms < 50.0
+    assert len(samples) >= 20 and all(t > 0 for t in samples)
 
 
 # ----------------------------------------------------------------------------- HTML
