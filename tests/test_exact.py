@@ -490,7 +490,9 @@ def test_exact_text_falls_back_to_the_float_for_a_huge_expression() -> None:
     huge = (1 + S2 + S3 + sympy.sqrt(5) + sympy.sqrt(7)) ** 64
     start = time.perf_counter()
     assert exact_text(huge) == format_float(float(huge), 6)
-    assert time.perf_counter() - start < 0.5
+    # A guard against hanging in sympy (expanding this power takes minutes), not a speed
+    # test: the complexity check answers in milliseconds; a loaded CI machine is slower.
+    assert time.perf_counter() - start < 5.0
 
 
 @pytest.mark.parametrize("vector, text", [
