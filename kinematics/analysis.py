@@ -228,10 +228,6 @@ def analyze(
         if v3.norm(omega_t) * nP <= tol * nV or nV == 0.0:
             omega_t = (0.0, 0.0, 0.0)
             omega_zero = True
-            warnings.append("The body is at rest: every velocity is zero, so there is no screw axis."
-                            if nV == 0.0 else
-                            "ω = 0: a pure translation (every point has the same velocity), "
-                            "so there is no screw axis.")
     null_v = None
     if omega_t is not None and not omega_zero and nPd_eff > 0:  # Theorem 8.2.1: Ṗᵀω = 0
         null_v = math.sqrt(v3.sum_dot_sq(rd, omega_t)) / (nPd * v3.norm(omega_t))
@@ -242,6 +238,15 @@ def analyze(
                     f"{labels[pc.i]}{labels[pc.j]}: {fmt(pc.along_i)} vs {fmt(pc.along_j)}"),
     )
     omega_is_fit = omega_t is not None and not velocity.compatible
+    if omega_zero:
+        if nV == 0.0:
+            warnings.append("The body is at rest: every velocity is zero, so there is no screw axis.")
+        elif velocity.compatible:
+            warnings.append("ω = 0: a pure translation (every point has the same velocity), "
+                            "so there is no screw axis.")
+        else:
+            warnings.append("The best rigid fit has ω = 0 (a translation), so there is no screw "
+                            "axis to show.")
     if not velocity.compatible:
         warnings.append(
             f"The velocities are not compatible with a rigid motion (residual "

@@ -56,6 +56,8 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
     """
     result = analyze(points, moments, labels=labels, tol=tol)
     warnings = [w.replace("velocities", "moments").replace("velocity", "moment")
+                .replace("a rigid motion", "a single wrench")
+                .replace("best rigid fit", "best-fitting wrench").replace("ω shown", "f shown")
                 for w in result.warnings
                 if "screw axis" not in w and "least-squares" not in w]
     trace = result.trace_form
@@ -66,7 +68,7 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
     force = None if result.omega is None else -result.omega
     line_point = line_direction = min_moment = None
     pitch = None
-    if result.omega_zero:
+    if result.omega_zero and result.velocity.compatible:
         warnings.append("f = 0: all the moments are equal — a pure couple, with no line of action.")
     if result.screw_axis is not None:
         axis = result.screw_axis

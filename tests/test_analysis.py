@@ -158,3 +158,11 @@ def test_incompatible_accelerations_name_the_required_difference() -> None:
     a = analyze(CUBE_P, CUBE_V, np.zeros((3, 3)))
     assert not a.acceleration.compatible
     assert any("rigidity needs a difference" in m for m in a.acceleration.messages)
+
+
+def test_a_pure_expansion_is_incompatible_and_not_called_a_translation() -> None:
+    p = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [-1, -1, -1]])
+    a = analyze(p, 0.5 * p)  # every point moves away from the origin: not rigid
+    assert not a.velocity.compatible and a.omega_zero and a.screw_axis is None
+    assert not any("pure translation" in w for w in a.warnings)
+    assert any("best rigid fit has ω = 0" in w for w in a.warnings)
