@@ -79,7 +79,11 @@ def subscript(label: str) -> str:
 
 
 def field_label(kind: str, label: str) -> str:
-    return f"{FIELD_SYMBOLS[kind][0]}{subscript(label)}"
+    """"ṗ1" for P1; "ṗ C0 (contact)" for any other label (not "ṗ(C0 (contact))")."""
+    symbol = FIELD_SYMBOLS[kind][0]
+    if label.startswith("P") and label[1:].isdigit():
+        return f"{symbol}{label[1:]}"
+    return f"{symbol} {label}"
 
 
 # ----------------------------------------------------------------------------- HTML pieces
@@ -103,22 +107,26 @@ ROUND_OFF = 1e-12
 (round-off such as 2.5×10⁻¹⁶ next to components of order 1)."""
 
 
-def _display_values(values: Sequence[float] | np.ndarray) -> list[float]:
+def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> list[float]:
+    """``scale``: the problem's own size of this quantity (e.g. the points' spread for a
+    length), so that a vector that is round-off as a whole (P₀′ ≈ 10⁻¹⁷ on a unit cube)
+    shows as 0 too."""
     arr = [float(x) for x in values]
     big = max((abs(x) for x in arr if np.isfinite(x)), default=0.0)
+    big = max(big, float(scale) if np.isfinite(scale) else 0.0)
     return [0.0 if abs(x) <= ROUND_OFF * big else x for x in arr]
 
 
-def float_vector(values: Sequence[float] | np.ndarray) -> str:
+def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
     """MathML row vector "(1, −1, 1)" of floats, with its plain text."""
-    values = _display_values(values)
+    values = _display_values(values, scale)
     inner = "<mo>,</mo>".join(f"<mrow>{_mn(x)}</mrow>" for x in values)
     plain = "(" + ", ".join(format_float(float(x)) for x in values) + ")"
     return _math(f"<mrow><mo>(</mo>{inner}<mo>)</mo></mrow>", plain)
 
 
-def float_matrix(rows: np.ndarray) -> str:
-    flat = _display_values(np.asarray(rows, float).ravel())
+def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
+    flat = _display_values(np.asarray(rows, float).ravel(), scale)
     rows = np.asarray(flat).reshape(np.shape(rows))
     body = "".join("<mtr>" + "".join(f"<mtd>{_mn(x)}</mtd>" for x in row) + "</mtr>"
                    for row in rows)
@@ -138,8 +146,9 @@ def exact_scalar(expr: Any) -> str:
     return _math(mathml(expr), exact_text(expr))
 
 
-def number(x: float) -> str:
-    return esc(format_float(float(x)))
+def number(x: float, scale: float = 0.0) -> str:
+    """A float; 0 when it is round-off next to the problem's ``scale`` of that quantity."""
+    return esc(format_float(_display_values([x], scale)[0]))
 
 
 def _unit(text: str) -> str:
@@ -183,13 +192,43 @@ class Units:
         self.moment = units.get("moment", "")
 
 
+class Magnitudes:
+    """The problem's own size of each kind of quantity, from its data (display only: a
+    value below :data:`ROUND_OFF` of it is round-off and is shown as 0)."""
+
+    def __init__(self, state: "State") -> None:
+        def largest(kind: str) -> float:
+            arr = state.array(kind)
+            if arr is None or len(arr) == 0:
+                return 0.0
+            norms = np.linalg.norm(np.asarray(arr, float), axis=1)
+            norms = norms[np.isfinite(norms)]
+            return float(norms.max()) if len(norms) else 0.0
+
+        pts = state.array("points")
+        spread = 0.0
+        if pts is not None and len(pts):
+            pts = np.asarray(pts, float)
+            spread = float(np.max(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
+            spread = max(spread, float(np.max(np.abs(pts))))
+        self.length = spread
+        self.speed = largest("velocities")
+        self.acceleration = largest("accelerations")
+        self.moment = largest("moments")
+        per_length = (lambda x: x / spread) if spread > 0 else (lambda x: 0.0)
+        self.omega = per_length(self.speed)
+        self.omega_dot = per_length(self.acceleration)
+        self.force = per_length(self.moment)
+
+
 def _exact_get(exact: dict[str, Any] | None, key: str) -> Any:
     if not exact:
         return None
     return exact.get(key)
 
 
-def _trace_cell(tf: Any, value: np.ndarray | None, exact: Any, unit: str) -> str:
+def _trace_cell(tf: Any, value: np.ndarray | None, exact: Any, unit: str,
+                scale: float = 0.0) -> str:
     """The trace-form cell: its value, or why it has none (n ≠ 3, D singular)."""
     if not tf.applicable:
         return esc(tf.reason or "needs exactly 3 points")
@@ -197,7 +236,7 @@ def _trace_cell(tf: Any, value: np.ndarray | None, exact: Any, unit: str) -> str
         return f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
     if value is None:
         return "—"
-    return vector_html(value, exact) + unit
+    return vector_html(value, exact, scale) + unit
 
 
 def _screw_field(screw: Any, name: str) -> Any:
@@ -208,7 +247,8 @@ def _screw_field(screw: Any, name: str) -> Any:
     return getattr(screw, name, None)
 
 
-def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None) -> str:
+def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None,
+                scale: float = 0.0) -> str:
     """Exact MathML when available (with the floats as a note), else the floats."""
     if values is None:
         return "—"
@@ -224,10 +264,10 @@ def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None) -
             return shown + f' <span class="approx">≈ {float_vector(approx)}</span>'
         except Exception:  # noqa: BLE001 - display of an odd expression: fall back to floats
             pass
-    return float_vector(values)
+    return float_vector(values, scale)
 
 
-def scalar_html(value: float | None, exact: Any = None) -> str:
+def scalar_html(value: float | None, exact: Any = None, scale: float = 0.0) -> str:
     if value is None:
         return "—"
     if exact is not None:
@@ -240,7 +280,7 @@ def scalar_html(value: float | None, exact: Any = None) -> str:
             return exact_scalar(exact) + f' <span class="approx">≈ {number(approx)}</span>'
         except Exception:  # noqa: BLE001
             pass
-    return number(value)
+    return number(value, scale)
 
 
 def compatibility_html(comp: Any, what: str, symbol: str) -> str:
@@ -262,6 +302,7 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
                 exact_pending: bool) -> str:
     """The results block for point velocities (and accelerations)."""
     a = results.analysis
+    mag = Magnitudes(results.state)
     out: list[str] = []
     out.append(compatibility_html(a.velocity, "Velocities", "PᵀṖ + ṖᵀP"))
     # The flags below say in words what the analysis warns about; those warnings are not
@@ -295,13 +336,18 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     ex_omega = _exact_get(exact, "omega")
     ex_omega_trace = None if fit else ex_omega
     rows: list[str] = []
-    caption = "best rigid fit (least squares)" if fit else "angular velocity"
+    caption = "angular velocity"
     omega_unit = _unit(units.omega)
     rows.append(_row("ω, robust form<br><small>½Jω = vect(ṖPᵀ) (8.20)</small>",
-                     (vector_html(a.omega, ex_omega) + omega_unit) if a.omega is not None
+                     (vector_html(a.omega, ex_omega, mag.omega) + omega_unit) if a.omega is not None
                      else "not determined (collinear points)"))
+    trace_note = ""
+    if fit and tf.applicable and not tf.singular and tf.omega is not None:
+        trace_note = ("the trace form applied to non-rigid data: it differs from the best "
+                      "rigid fit above")
     rows.append(_row("ω, trace form<br><small>Dω = vect(Ṗ) (8.9)</small>",
-                     _trace_cell(tf, tf.omega, ex_omega_trace, omega_unit)))
+                     _trace_cell(tf, tf.omega, ex_omega_trace, omega_unit, mag.omega),
+                     trace_note))
 
     if a.accelerations is not None:
         ex_wd = _exact_get(exact, "omega_dot")
@@ -309,10 +355,10 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
         ex_wd_trace = ex_wd if acc_ok else None
         wd_unit = _unit(units.omega_dot)
         rows.append(_row("ω̇, robust form<br><small>(8.33)</small>",
-                         (vector_html(a.omega_dot, ex_wd) + wd_unit)
+                         (vector_html(a.omega_dot, ex_wd, mag.omega_dot) + wd_unit)
                          if a.omega_dot is not None else "not determined"))
         rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>",
-                         _trace_cell(tf, tf.omega_dot, ex_wd_trace, wd_unit)))
+                         _trace_cell(tf, tf.omega_dot, ex_wd_trace, wd_unit, mag.omega_dot)))
     fit_badge = (' <span class="fit-badge">best rigid fit (least squares)</span>' if fit
                  else "")
     out.append(f'<h4>{esc(caption.capitalize())}{fit_badge}</h4>'
@@ -324,20 +370,24 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
         rows = [
             _row("direction e = ω/‖ω‖", vector_html(axis.direction,
                                                       _screw_field(screw, "direction"))),
-            _row("point P₀′ nearest O", vector_html(axis.point, _screw_field(screw, "point"))
+            _row("point P₀′ nearest O", vector_html(axis.point, _screw_field(screw, "point"),
+                                                    mag.length)
                  + _unit(units.length)),
-            _row("pitch p = ω·ċ/‖ω‖²", scalar_html(axis.pitch, _screw_field(screw, "pitch"))
+            _row("pitch p = ω·ċ/‖ω‖²", scalar_html(axis.pitch, _screw_field(screw, "pitch"),
+                                                    mag.length)
                  + _unit(units.length)),
             _row("minimum speed |p|‖ω‖", scalar_html(axis.min_speed,
-                                                      _screw_field(screw, "min_speed"))
+                                                      _screw_field(screw, "min_speed"),
+                                                      mag.speed)
                  + _unit(units.velocity)),
             _row("velocity of the axis points pω",
-                 vector_html(axis.axis_velocity, _screw_field(screw, "axis_velocity"))
+                 vector_html(axis.axis_velocity, _screw_field(screw, "axis_velocity"),
+                             mag.speed)
                  + _unit(units.velocity)),
         ]
         out.append(f'<h4>Instantaneous screw axis{fit_badge}</h4>'
                    f'<table class="results">{"".join(rows)}</table>')
-        out.append(min_speed_html(a.min_speed_set, units))
+        out.append(min_speed_html(a.min_speed_set, units, mag.length))
 
     if a.acceleration is not None:
         out.append(compatibility_html(a.acceleration, "Accelerations", "P̈ᵀP + 2ṖᵀṖ + PᵀP̈"))
@@ -355,20 +405,20 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     return "".join(out)
 
 
-def min_speed_html(ms: Any, units: Units) -> str:
+def min_speed_html(ms: Any, units: Units, length: float = 0.0) -> str:
     if ms is None:
         return ""
     pts = np.asarray(ms.points, float)
     unit = _unit(units.length)
     if ms.kind == "segment_on_axis":
-        text = (f"the piece of the ISA inside the body, from {float_vector(pts[0])} to "
-                f"{float_vector(pts[1])}{unit}")
+        text = (f"the piece of the ISA inside the body, from {float_vector(pts[0], length)} to "
+                f"{float_vector(pts[1], length)}{unit}")
     elif ms.kind == "segment_near_axis":
-        text = (f"the body edge/face segment nearest the ISA, from {float_vector(pts[0])} to "
-                f"{float_vector(pts[1])}{unit}, at distance {number(ms.distance)}{unit}")
+        text = (f"the body edge/face segment nearest the ISA, from {float_vector(pts[0], length)} to "
+                f"{float_vector(pts[1], length)}{unit}, at distance {number(ms.distance, length)}{unit}")
     else:
-        text = (f"the single body point {float_vector(pts[0])}{unit}, at distance "
-                f"{number(ms.distance)}{unit} from the ISA")
+        text = (f"the single body point {float_vector(pts[0], length)}{unit}, at distance "
+                f"{number(ms.distance, length)}{unit} from the ISA")
     return f'<p class="minset"><b>Points of minimum speed:</b> {text}</p>'
 
 
@@ -379,19 +429,20 @@ def conditions_html(comp: Any, title: str) -> str:
     if m.ndim != 2 or m.shape[0] > 6:
         return ""
     return (f'<details class="conditions"><summary>{esc(title)}</summary>'
-            f'{float_matrix(m)}</details>')
+            f'{float_matrix(m, 1.0)}</details>')  # dimensionless (scaled by the data)
 
 
 def wrench_html(results: "Results", units: Units, exact: dict[str, Any] | None,
                 exact_pending: bool) -> str:
     w = results.wrench
+    mag = Magnitudes(results.state)
     out: list[str] = [compatibility_html(w.compatibility, "Moments", "MᵀP + PᵀM")]
     fit = not w.compatible
     ex = None if fit else _exact_get(exact, "wrench")
     fit_badge = (' <span class="fit-badge">best fit (least squares)</span>' if fit else "")
     rows = [
         _row("force f, robust form<br><small>½Jf = −vect(MPᵀ)</small>",
-             (vector_html(w.force, _screw_field(ex, "force")) + _unit(units.force))
+             (vector_html(w.force, _screw_field(ex, "force"), mag.force) + _unit(units.force))
              if w.force is not None else "not determined (collinear points)"),
     ]
     tf = w.force_trace
@@ -400,19 +451,20 @@ def wrench_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     elif tf.singular:
         cell = f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
     elif tf.omega is not None:
-        cell = vector_html(tf.omega, _screw_field(ex, "force")) + _unit(units.force)
+        cell = (vector_html(tf.omega, _screw_field(ex, "force"), mag.force)
+                + _unit(units.force))
     else:
         cell = "—"
     rows.append(_row("force f, trace form<br><small>Df = −vect(M) (Exr 8.10)</small>", cell))
     if w.line_point is not None:
         rows.append(_row("line of action: point nearest O",
-                         vector_html(w.line_point, _screw_field(ex, "line_point"))
+                         vector_html(w.line_point, _screw_field(ex, "line_point"), mag.length)
                          + _unit(units.length)))
         rows.append(_row("line of action: direction",
                          vector_html(w.line_direction, _screw_field(ex, "line_direction"))))
     if w.min_moment is not None:
         rows.append(_row("minimum moment (on the line)",
-                         vector_html(w.min_moment, _screw_field(ex, "min_moment"))
+                         vector_html(w.min_moment, _screw_field(ex, "min_moment"), mag.moment)
                          + _unit(units.moment)))
     out.append(f'<h4>Wrench{fit_badge}</h4><table class="results">{"".join(rows)}</table>')
     if w.warnings:

@@ -111,6 +111,21 @@ def fit_scales(state: "State", mesh: "trimesh.Trimesh | None") -> Scales:
                   acceleration * radius)
 
 
+LABEL_FOV = np.radians(75.0)
+"""viser's default vertical field of view (label layout only)."""
+LABEL_VIEWPORT = (1280.0, 860.0)
+"""The screen the labels are laid out for (a classroom laptop)."""
+LABEL_PANEL_LEFT_PX = 240.0
+"""Left edge of the floating control panel, from the screen centre (px)."""
+LABEL_CHAR_PX = 7.0
+LABEL_LINE_PX = 18.0
+"""Approximate size of a label's character and line at font_screen_scale 1 (px)."""
+
+
+def to_px_list(points: np.ndarray, to_px: Callable[[np.ndarray], Any]) -> list[Any]:
+    return [p for p in (to_px(q) for q in points) if p is not None]
+
+
 CAMERA_DISTANCE = 1.6
 """The camera sits this many body sizes from what it looks at."""
 CAMERA_SHIFT = 0.22
@@ -177,8 +192,10 @@ class View:
         self.on_gizmo = on_gizmo
         self.scales: Scales | None = None
         self._nodes: list[Any] = []
+        self._label_scale: dict[int, float] = {}
         self._generation = 0
         self._screen_right = np.array([1.0, 0.0, 0.0])
+        self._camera_frame: tuple[np.ndarray, ...] | None = None
         self.scene.set_up_direction("+z")
         # Softer light than viser's default: lit arrows keep their palette colours, and no
         # shadow pass (software WebGL on classroom machines).
@@ -201,9 +218,11 @@ class View:
 
     def _label(self, name: str, text: str, *, anchor: str = "bottom-left",
                scale: float = 1.0, visible: bool = True) -> Any:
-        return self._add(self.scene.add_label(
+        handle = self._add(self.scene.add_label(
             name, text, font_screen_scale=scale, anchor=anchor,  # type: ignore[arg-type]
             visible=visible))
+        self._label_scale[id(handle)] = scale
+        return handle
 
     def _sphere(self, name: str, radius: float, color: tuple[int, int, int], *,
                 visible: bool = True) -> Any:
@@ -219,6 +238,7 @@ class View:
             except Exception:  # noqa: BLE001 - already gone (e.g. client left)
                 pass
         self._nodes = []
+        self._label_scale = {id(self.world_label): 0.9}
         # A fresh name for every build: the browser keeps the pose of a removed node's name
         # and would give it to a new node of the same name.
         self._generation += 1
@@ -352,6 +372,9 @@ class View:
         eye, target = camera_pose(sc, direction)
         right = np.cross(target - eye, np.array([0.0, 0.0, 1.0]))
         self._screen_right = right / np.linalg.norm(right)
+        forward = (target - eye) / np.linalg.norm(target - eye)
+        self._camera_frame = (np.asarray(eye, float), forward, self._screen_right,
+                              np.cross(self._screen_right, forward))
         try:
             cam = self.client.camera
             cam.up_direction = (0.0, 0.0, 1.0)
@@ -481,6 +504,161 @@ class View:
         if fixed is not None:
             self.fixed_marker.position = tuple(fixed)
             self.fixed_label.position = tuple(fixed - off)
+        self._declutter(results, pts)
+
+    # ---- label layout (drawing geometry only) --------------------------------------------
+
+    def _declutter(self, results: "Results", pts: np.ndarray) -> None:
+        """Place the scene's labels so that they do not cover one another (as seen from the
+        camera pose this preset opened with), and the headline below the drawing.
+
+        Each label keeps to the thing it names: it goes at the first free spot of a ring
+        around its anchor. Layout only: it moves labels, never results.
+        """
+        if self._camera_frame is None or self.scales is None:
+            return
+        eye, fwd, right, up = self._camera_frame
+        sc = self.scales
+        half_h = 0.5 * LABEL_VIEWPORT[1]
+        tan_half = float(np.tan(0.5 * LABEL_FOV))
+
+        def to_px(p: np.ndarray) -> tuple[float, float, float] | None:
+            d = np.asarray(p, float) - eye
+            depth = float(d @ fwd)
+            if not np.isfinite(depth) or depth <= 1e-6 * sc.size:
+                return None
+            k = half_h / (depth * tan_half)
+            return float(d @ right) * k, float(d @ up) * k, depth
+
+        def from_px(x: float, y: float, depth: float) -> tuple[float, float, float]:
+            k = half_h / (depth * tan_half)
+            return tuple(float(v) for v in eye + depth * fwd + (x / k) * right + (y / k) * up)
+
+        def size_px(handle: Any) -> tuple[float, float]:
+            scale = self._label_scale.get(id(handle), 1.0)
+            text = str(getattr(handle, "text", "") or "")
+            return (len(text) * LABEL_CHAR_PX + 10.0) * scale, LABEL_LINE_PX * scale
+
+        boxes: list[tuple[float, float, float, float]] = []  # x0, y0, x1, y1
+
+        def overlap(b: tuple[float, float, float, float]) -> float:
+            total = 0.0
+            for o in boxes:
+                w = min(b[2], o[2]) - max(b[0], o[0])
+                h = min(b[3], o[3]) - max(b[1], o[1])
+                if w > 0 and h > 0:
+                    total += w * h
+            return total
+
+        left_edge, right_edge = -0.5 * LABEL_VIEWPORT[0] + 8, LABEL_PANEL_LEFT_PX - 8
+
+        def off_screen(b: tuple[float, float, float, float]) -> bool:
+            return b[0] < left_edge or b[2] > right_edge or b[1] < -half_h + 8 or b[3] > half_h - 8
+
+        # Anchors of what the movable labels name (those that are shown).
+        movable: list[tuple[Any, np.ndarray, tuple[int, int]]] = []
+
+        def want(handle: Any, where: Any, first: tuple[int, int]) -> None:
+            if where is not None and bool(handle.visible):
+                movable.append((handle, np.asarray(where, float), first))
+
+        a, w = results.analysis, results.wrench
+        for i, label in enumerate(self.point_labels):
+            want(label, pts[i], (1, 1))
+        want(self.world_label, np.zeros(3), (-1, -1))
+        want(self.centroid_label, self.centroid.position, (-1, -1))
+        if self.fixed_label.visible and results.state.fixed_point is not None:
+            want(self.fixed_label, results.state.fixed_point, (1, -1))
+        point = None
+        if a is not None and a.screw_axis is not None:
+            point = a.screw_axis.point
+        elif w is not None and w.line_point is not None:
+            point = w.line_point
+        want(self.axis_point_label, point, (-1, 1))
+        for arrow, label in ((self.omega_arrow, self.omega_label),
+                             (self.omega_dot_arrow, self.omega_dot_label),
+                             (self.axis_velocity, self.axis_velocity_label)):
+            if arrow.visible:
+                want(label, np.asarray(arrow.points, float).reshape(-1, 3)[-1], (1, 1))
+        if self.min_label.visible:
+            if self.min_segment.visible:
+                seg = np.asarray(self.min_segment.points, float).reshape(-1, 3)
+                where = seg.mean(axis=0)
+            else:
+                where = np.asarray(self.min_marker.position, float)
+            want(self.min_label, where, (1, -1))
+
+        # Markers are obstacles too: a label must not hide a point it does not name.
+        for _, where, _ in movable:
+            px = to_px(where)
+            if px is not None:
+                boxes.append((px[0] - 5, px[1] - 5, px[0] + 5, px[1] + 5))
+        # Fixed labels: the pair diagnoses and the axis label.
+        for line, label in self.pairs.values():
+            if label.visible:
+                px = to_px(np.asarray(label.position, float))
+                if px is not None:
+                    bw, bh = size_px(label)
+                    boxes.append((px[0] - bw / 2, px[1] - bh / 2, px[0] + bw / 2, px[1] + bh / 2))
+        if self.axis_label.visible:
+            px = to_px(np.asarray(self.axis_label.position, float))
+            if px is not None:
+                bw, bh = size_px(self.axis_label)
+                x0 = px[0] - bw if self.axis_label.anchor == "bottom-right" else px[0]
+                boxes.append((x0, px[1], x0 + bw, px[1] + bh))
+
+        # The headline: under the drawing (points, body box, arrow tips), else above it.
+        if self.verdict.visible:
+            corners = np.array([[x, y, z] for x in (sc.low[0], sc.high[0])
+                                for y in (sc.low[1], sc.high[1])
+                                for z in (sc.low[2], sc.high[2])])
+            content = [corners, pts]
+            for arrow in self.vec_arrows:
+                if arrow.visible:
+                    content.append(np.asarray(arrow.points, float).reshape(-1, 3))
+            projected = [to_px(p) for p in np.vstack(content)]
+            projected = [p for p in projected if p is not None]
+            centre = to_px(sc.center)
+            if projected and centre is not None:
+                ys = [p[1] for p in projected]
+                bw, bh = size_px(self.verdict)
+                x = float(np.mean([p[0] for p in to_px_list(corners, to_px)]))
+                x = min(max(x, left_edge + bw / 2), right_edge - bw / 2)
+                y = min(ys) - 14 - bh / 2
+                if y - bh / 2 < -half_h + 8:
+                    y = max(ys) + 14 + bh / 2
+                    if y + bh / 2 > half_h - 8:
+                        y = -half_h + 12 + bh / 2
+                self.verdict.anchor = "center-center"
+                self.verdict.position = from_px(x, y, centre[2])
+                boxes.append((x - bw / 2, y - bh / 2, x + bw / 2, y + bh / 2))
+
+        ring = [(1, 1), (1, -1), (-1, 1), (-1, -1), (0, 1), (0, -1), (1, 0), (-1, 0)]
+        for handle, where, first in movable:
+            px = to_px(where)
+            if px is None:
+                continue
+            bw, bh = size_px(handle)
+            order = [first] + [d for d in ring if d != first]
+            best: tuple[float, tuple[float, float, float, float]] | None = None
+            for step in range(4):
+                for dx, dy in order:
+                    norm = float(np.hypot(dx, dy))
+                    cx = px[0] + dx * (bw / 2 + 5) + dx / norm * 16 * step
+                    cy = px[1] + dy * (bh / 2 + 3) + dy / norm * 16 * step
+                    box = (cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2)
+                    cost = overlap(box) + (1e6 if off_screen(box) else 0.0) + step
+                    if best is None or cost < best[0]:
+                        best = (cost, box)
+                    if cost <= step:
+                        break
+                if best is not None and best[0] <= step:
+                    break
+            assert best is not None
+            box = best[1]
+            boxes.append(box)
+            handle.anchor = "center-center"
+            handle.position = from_px(0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]), px[2])
 
     def _hide_results(self) -> None:
         for node in (self.omega_arrow, self.omega_label, self.omega_dot_arrow,
