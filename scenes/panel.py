@@ -490,7 +490,11 @@ def results_html(results: "Results", units: Units, exact: dict[str, Any] | None 
 def about_html(preset: Any) -> str:
     """Title, summary and questions of a preset (all of it escaped: it comes from a file)."""
     parts = "".join(
-        f'<li><b>({esc(p.label)})</b> {esc(p.question)}</li>' for p in preset.parts)
+        f'<li><b>({esc(p.label)})</b> {esc(p.question)}'
+        + (f'<details class="solution"><summary>Worked solution</summary>'
+           f'<p>{esc(p.explanation.strip())}</p></details>'
+           if getattr(p, "explanation", None) else "")
+        + "</li>" for p in preset.parts)
     units = getattr(preset, "units", {}) or {}
     unit_note = ""
     if units:

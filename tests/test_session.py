@@ -377,3 +377,18 @@ def test_app_serves_and_stops(tmp_path: Any) -> None:
         _, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
     assert "Traceback" not in err
+
+
+def test_worked_solutions_are_shown_folded_and_escaped() -> None:
+    preset = PRESETS["example-8.3.1"]
+    html = about_html(preset)
+    assert html.count('<details class="solution">') == len(preset.parts)
+    assert "Worked solution" in html
+    from types import SimpleNamespace
+
+    evil = SimpleNamespace(**{**{k: getattr(preset, k) for k in ("kind", "number", "title",
+                                                                "summary", "units")},
+                              "reconstructed": None,
+                              "parts": (SimpleNamespace(label="a", question="q",
+                                                        explanation="<img src=x onerror=alert(1)>"),)})
+    assert "<img" not in about_html(evil)
