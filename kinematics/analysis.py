@@ -50,13 +50,15 @@ def fmt(x: float) -> str:
     return text.replace("-", "−")
 
 
-def _points(values: object, name: str, min_points: int) -> np.ndarray:
-    """:func:`~kinematics.matrices.as_point_array`, with a cheaper check for float arrays."""
+def _points(values: object, name: str, min_points: int) -> tuple[np.ndarray, list[list[float]]]:
+    """:func:`~kinematics.matrices.as_point_array` (cheaper for float arrays), and its rows."""
     if (type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 2
-            and values.shape[1] == 3 and values.shape[0] >= min_points
-            and math.isfinite(sum(map(sum, values.tolist())))):
-        return values  # NaN or inf anywhere makes the sum so (overflow goes the long way round)
-    return as_point_array(values, name, min_points)
+            and values.shape[1] == 3 and values.shape[0] >= min_points):
+        rows = values.tolist()
+        if math.isfinite(sum(map(sum, rows))):  # NaN or inf anywhere makes the sum so
+            return values, rows
+    array = as_point_array(values, name, min_points)
+    return array, array.tolist()
 
 
 @functools.lru_cache(maxsize=64)
@@ -121,7 +123,6 @@ def _compatibility(
     tol: float,
     message: Callable[[PairCheck], str],
 ) -> Compatibility:
-    S_arr = np.array(S)
     norm_S = math.sqrt(sum([x * x for row in S for x in row]))
     residual = norm_S / scale if scale > 0 else 0.0
     compatible = residual <= tol
@@ -134,7 +135,8 @@ def _compatibility(
     return Compatibility(
         compatible,
         residual,
-        S_arr * (1.0 / scale) if scale > 0 else np.zeros_like(S_arr),
+        np.array([[x * (1.0 / scale) for x in row] for row in S]) if scale > 0
+        else np.zeros((len(S), len(S))),
         abs(trace_value) / scale if scale > 0 else 0.0,
         null_space_residual,
         pairs,
@@ -167,8 +169,8 @@ def analyze(
     """
     if not isinstance(tol, (int, float)) or not math.isfinite(tol) or not 0 < tol < 1:
         raise InputError(f"expected a tolerance between 0 and 1, got {tol!r}", "tol")
-    p = _points(points, "points", 3)
-    v = _points(velocities, "velocities", 1)
+    p, pl = _points(points, "points", 3)
+    v, vl = _points(velocities, "velocities", 1)
     if p.ndim != 2:
         raise InputError(f"expected shape (n, 3), got {p.shape}", "points")
     n = p.shape[0]
@@ -178,7 +180,7 @@ def analyze(
                          "velocities")
     a = None
     if accelerations is not None:
-        a = _points(accelerations, "accelerations", 1)
+        a, al = _points(accelerations, "accelerations", 1)
         if a.shape != p.shape:
             raise InputError(f"expected {n} accelerations (one per point), got {a.shape[0]}"
                              if a.ndim == 2 else f"expected shape {p.shape}, got {a.shape}",
@@ -190,7 +192,6 @@ def analyze(
     sub = _Subscripts(labels)
 
     warnings: list[str] = []
-    pl, vl = p.tolist(), v.tolist()
     c, r, nP2 = v3.center(pl)  # centroid (8.1) and the columns of P (8.4)
     c_dot, rd, nPd2 = v3.center(vl)  # ċ (8.2) and the columns of Ṗ (8.5)
     nV2 = v3.sumsq(vl)
@@ -233,7 +234,7 @@ def analyze(
         null_v = math.sqrt(v3.sum_dot_sq(rd, omega_t)) / (nPd * v3.norm(omega_t))
 
     velocity = _compatibility(
-        S_v, 2.0 * nP * nPd_eff, v_pairs, sum(K[i][i] for i in range(n)), null_v, tol,
+        S_v, 2.0 * nP * nPd_eff, v_pairs, sum([K[i][i] for i in range(n)]), null_v, tol,
         lambda pc: (f"ṗ{sub[pc.i]} and ṗ{sub[pc.j]} have different components along "
                     f"{labels[pc.i]}{labels[pc.j]}: {fmt(pc.along_i)} vs {fmt(pc.along_j)}"),
     )
@@ -283,7 +284,6 @@ def analyze(
     acceleration = None
     w_cols = None
     if a is not None:
-        al = a.tolist()
         c_ddot, rdd, nPdd2 = v3.center(al)  # c̈ (8.21c) and the columns of P̈ (8.22)
         nPdd, nA = math.sqrt(nPdd2), math.sqrt(v3.sumsq(al))
         nPdd_eff = nPdd if nPdd > tol * nA else 0.0
@@ -312,7 +312,7 @@ def analyze(
                     null_a = math.sqrt(v3.sum_dot_sq(w_cols, omega_dot_t)) / (nw * nwd)
         acceleration = _compatibility(
             S_a, 2.0 * nP * nPdd_eff + 2.0 * nPd_eff**2, a_pairs,
-            sum(Ka[i][i] for i in range(n)) + nPd_eff**2, null_a, tol,
+            sum([Ka[i][i] for i in range(n)]) + nPd_eff**2, null_a, tol,
             lambda pc: (f"p̈{sub[pc.i]} and p̈{sub[pc.j]} along {labels[pc.i]}{labels[pc.j]}: "
                         f"{fmt(pc.along_i)} vs {fmt(pc.along_j)}; rigidity needs a difference of "
                         f"{fmt(pc.required)} (−‖ṗ{sub[pc.j]} − ṗ{sub[pc.i]}‖²/|{labels[pc.i]}"
