@@ -18,10 +18,6 @@ def as_point_array(values: object, name: str = "points", min_points: int = 3) ->
     Raises :class:`InputError` naming ``name`` for wrong shapes, too few points and
     non-finite numbers (the first offending entry is named, e.g. ``velocities[0][2]``).
     """
-    if (type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 2
-            and values.shape[1] == 3 and values.shape[0] >= min_points
-            and np.isfinite(values.sum())):
-        return values  # the common case, checked cheaply (a NaN or inf anywhere makes the sum so)
     try:
         array = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:

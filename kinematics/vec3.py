@@ -46,12 +46,13 @@ def mean(rows: Sequence[Sequence[float]]) -> Vec:
     return (sx / n, sy / n, sz / n)
 
 
-def matvec(M: Mat, x: Sequence[float]) -> Vec:
-    return (dot(M[0], x), dot(M[1], x), dot(M[2], x))
-
-
 class Inverse:
-    """M⁻¹ by the adjugate, kept to solve several right-hand sides; ``rcond`` as in :func:`solve`."""
+    """M⁻¹ by the adjugate, kept to solve several right-hand sides (``M_inv @ b``).
+
+    ``det`` is det M; ``rcond = 3|det M| / (‖M‖_F ‖adj M‖_F)`` ∈ [0, 1] is the Frobenius
+    reciprocal condition number (1 for a multiple of the identity); when M has rank ≤ 1 to
+    round-off, ``rcond`` is 0 and ``M_inv @ b`` is NaN.
+    """
 
     __slots__ = ("cols", "det", "rcond")
 
@@ -78,27 +79,6 @@ class Inverse:
         return (c0[0] * b0 + c1[0] * b1 + c2[0] * b2,
                 c0[1] * b0 + c1[1] * b1 + c2[1] * b2,
                 c0[2] * b0 + c1[2] * b1 + c2[2] * b2)
-
-
-def solve(M: Mat, b: Sequence[float]) -> tuple[Vec, float, float]:
-    """Solve M x = b by the adjugate; returns ``(x, det, rcond_F)``.
-
-    ``rcond_F = 3|det M| / (‖M‖_F ‖adj M‖_F)`` ∈ [0, 1] is the Frobenius reciprocal condition
-    number (scaled so that a multiple of the identity gives 1); ``x`` is NaN where det = 0.
-    """
-    r0, r1, r2 = M
-    c0, c1, c2 = cross(r1, r2), cross(r2, r0), cross(r0, r1)  # columns of adj M
-    det = dot(r0, c0)
-    n_m = math.sqrt(dot(r0, r0) + dot(r1, r1) + dot(r2, r2))
-    n_adj = math.sqrt(dot(c0, c0) + dot(c1, c1) + dot(c2, c2))
-    if n_m == 0.0 or n_adj <= 1e-12 * n_m * n_m or det == 0.0:
-        return (math.nan, math.nan, math.nan), det, 0.0
-    x = (
-        (c0[0] * b[0] + c1[0] * b[1] + c2[0] * b[2]) / det,
-        (c0[1] * b[0] + c1[1] * b[1] + c2[1] * b[2]) / det,
-        (c0[2] * b[0] + c1[2] * b[1] + c2[2] * b[2]) / det,
-    )
-    return x, det, 3.0 * abs(det) / (n_m * n_adj)
 
 
 def sumsq(rows: Sequence[Sequence[float]]) -> float:

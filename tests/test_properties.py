@@ -255,3 +255,18 @@ def test_large_batches_are_processed_blockwise_with_the_same_result() -> None:
     finally:
         velocity.CHUNK = old
     np.testing.assert_allclose(whole[1], np.stack([m.omega for m in ms]), rtol=1e-9)
+
+
+@settings(max_examples=150, deadline=None)
+@given(seed=seeds, log_scale=st.floats(-6, 6))
+def test_pure_python_inverse_matches_numpy_and_brackets_rcond(seed, log_scale) -> None:
+    from kinematics import vec3
+
+    rng = np.random.default_rng(seed)
+    M = 10.0**log_scale * rng.normal(size=(3, 3))
+    b = rng.normal(size=3)
+    inv = vec3.Inverse(tuple(map(tuple, M.tolist())))
+    s = np.linalg.svd(M, compute_uv=False)
+    np.testing.assert_allclose(inv @ b, np.linalg.solve(M, b), rtol=1e-7 * s[0] / s[2])
+    assert s[2] / s[0] * (1 - 1e-9) <= inv.rcond <= 3 * s[2] / s[0] * (1 + 1e-9)
+    assert inv.det == pytest.approx(np.linalg.det(M), rel=1e-9)
