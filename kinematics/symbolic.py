@@ -182,6 +182,14 @@ def _omega(points: sympy.Matrix, velocities: sympy.Matrix, clock: _Clock
     return _solve_j(j, rhs, clock)
 
 
+def _given_or_robust_omega(w: sympy.Matrix | None, points: sympy.Matrix,
+                           velocities: sympy.Matrix | None, clock: _Clock) -> sympy.Matrix | None:
+    """The ω given by the caller, else eq. (8.20) from the velocities (None if neither)."""
+    if w is not None:
+        return w
+    return None if velocities is None else _omega(points, velocities, clock)
+
+
 def _prepare(points: Any, *others: tuple[Any, str]) -> list[sympy.Matrix | None]:
     """Validate the shapes; the exact n×3 matrices (None where an input is inexact)."""
     rows = _rows(points, "points")
@@ -225,12 +233,9 @@ def exact_omega_dot(points: Any, velocities: Any, accelerations: Any,
         return None
     clock = _Clock()
     try:
+        w = _given_or_robust_omega(w, pts, vel, clock)
         if w is None:
-            if vel is None:
-                return None
-            w = _omega(pts, vel, clock)
-            if w is None:
-                return None
+            return None
         _, p, r, j = _geometry(pts, clock)
         _, p_ddot = _centered(acc, clock)
         big_omega = _cpm(w)
@@ -261,10 +266,9 @@ def exact_screw(points: Any, velocities: Any, omega: Any = None) -> dict[str, An
         return None
     clock = _Clock()
     try:
+        w = _given_or_robust_omega(w, pts, vel, clock)
         if w is None:
-            w = _omega(pts, vel, clock)
-            if w is None:
-                return None
+            return None
         c, _ = _centered(pts, clock)
         c_dot, _ = _centered(vel, clock)
         norm2 = _simp(w.dot(w), clock)
