@@ -13,9 +13,9 @@ from scenes.bodies import (
     BodyError,
     BodySpec,
     build_body,
-    distance_outside,
 )
 from scenes.presets import PresetError, load_preset, load_presets
+from tests.mesh_geometry import distance_outside
 
 PRESETS = load_presets()
 S3 = math.sqrt(3)
