@@ -20,7 +20,15 @@ from kinematics.errors import (
     InputError,
     KinematicsError,
 )
-from kinematics.results import Analysis, Compatibility, PairCheck, ScrewAxis, TraceForm
+from kinematics.results import (
+    Analysis,
+    Compatibility,
+    Note,
+    NoteCode,
+    PairCheck,
+    ScrewAxis,
+    TraceForm,
+)
 from kinematics.screw import screw_axis
 from kinematics.velocity import omega_robust, omega_trace, velocity_compatibility_residual
 from kinematics.wrench import WrenchAnalysis, analyze_wrench
@@ -33,6 +41,8 @@ __all__ = [
     "FormulationSingularError",
     "InputError",
     "KinematicsError",
+    "Note",
+    "NoteCode",
     "PairCheck",
     "ScrewAxis",
     "TraceForm",

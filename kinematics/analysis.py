@@ -22,7 +22,15 @@ from kinematics.matrices import (
     P_matrix,
     as_point_array,
 )
-from kinematics.results import Analysis, Compatibility, PairCheck, ScrewAxis, TraceForm
+from kinematics.results import (
+    Analysis,
+    Compatibility,
+    Note,
+    NoteCode,
+    PairCheck,
+    ScrewAxis,
+    TraceForm,
+)
 from kinematics.velocity import (
     COLLINEAR_TOL,
     COMPATIBILITY_TOL,
@@ -191,7 +199,7 @@ def analyze(
         raise InputError(f"expected {n} labels, got {len(labels)}", "labels")
     sub = _Subscripts(labels)
 
-    warnings: list[str] = []
+    warnings: list[Note] = []
     c, r, nP2 = v3.center(pl)  # centroid (8.1) and the columns of P (8.4)
     c_dot, rd, nPd2 = v3.center(vl)  # ċ (8.2) and the columns of Ṗ (8.5)
     nV2 = v3.sumsq(vl)
@@ -216,12 +224,14 @@ def analyze(
     omega_zero = False
     if collinear:
         what = "coincide" if nP == 0 else "are collinear"
-        warnings.append(f"The points {what}: J = tr(R)1 − R is singular, so ω is not "
-                        "determined (its component along their line is free).")
+        warnings.append(Note(NoteCode.COINCIDENT if nP == 0 else NoteCode.COLLINEAR,
+                             f"The points {what}: J = tr(R)1 − R is singular, so ω is not "
+                             "determined (its component along their line is free)."))
     else:
         if spread < NEARLY_COLLINEAR:
-            warnings.append(f"The points are nearly collinear (spread ratio {fmt(spread)}): "
-                            "ω is poorly determined by these data.")
+            warnings.append(Note(NoteCode.NEARLY_COLLINEAR,
+                                 f"The points are nearly collinear (spread ratio {fmt(spread)}): "
+                                 "ω is poorly determined by these data."))
         if nPd_eff == 0.0:
             omega_t = (0.0, 0.0, 0.0)
         else:
@@ -241,22 +251,27 @@ def analyze(
     omega_is_fit = omega_t is not None and not velocity.compatible
     if omega_zero:
         if nV == 0.0:
-            warnings.append("The body is at rest: every velocity is zero, so there is no screw axis.")
+            warnings.append(Note(NoteCode.AT_REST, "The body is at rest: every velocity is "
+                                 "zero, so there is no screw axis."))
         elif velocity.compatible:
-            warnings.append("ω = 0: a pure translation (every point has the same velocity), "
-                            "so there is no screw axis.")
+            warnings.append(Note(NoteCode.TRANSLATION,
+                                 "ω = 0: a pure translation (every point has the same "
+                                 "velocity), so there is no screw axis."))
         else:
-            warnings.append("The best rigid fit has ω = 0 (a translation), so there is no screw "
-                            "axis to show.")
+            warnings.append(Note(NoteCode.FIT_TRANSLATION,
+                                 "The best rigid fit has ω = 0 (a translation), so there is no "
+                                 "screw axis to show."))
     if not velocity.compatible:
-        warnings.append(
+        warnings.append(Note(
+            NoteCode.VELOCITY_INCOMPATIBLE,
             f"The velocities are not compatible with a rigid motion (residual "
             f"{fmt(velocity.residual)}, tolerance {tol:g})"
             + (": ω shown is the best rigid fit (least squares)." if omega_t is not None else ".")
-        )
+        ))
     elif n > 3 and omega_t is not None:
-        warnings.append(f"With {n} points ω is the least-squares estimate (8.20 with J of all "
-                        "points); the data fit it exactly.")
+        warnings.append(Note(NoteCode.LEAST_SQUARES,
+                             f"With {n} points ω is the least-squares estimate (8.20 with J of "
+                             "all points); the data fit it exactly."))
 
     # --- Screw axis (3.70) and the body's minimum-speed set ---
     axis: ScrewAxis | None = None
@@ -319,10 +334,11 @@ def analyze(
                         f"{labels[pc.j]}|), got {fmt(pc.along_j - pc.along_i)}"),
         )
         if not acceleration.compatible:
-            warnings.append(f"The accelerations are not compatible with a rigid motion "
-                            f"(residual {fmt(acceleration.residual)}, tolerance {tol:g})"
-                            + (": ω̇ shown is the best rigid fit (least squares)."
-                               if omega_dot_t is not None else "."))
+            warnings.append(Note(NoteCode.ACCELERATION_INCOMPATIBLE,
+                                 f"The accelerations are not compatible with a rigid motion "
+                                 f"(residual {fmt(acceleration.residual)}, tolerance {tol:g})"
+                                 + (": ω̇ shown is the best rigid fit (least squares)."
+                                    if omega_dot_t is not None else ".")))
 
     # --- Trace form (8.9–8.12, 8.26–8.27), three points only ---
     if n == 3:
@@ -342,15 +358,17 @@ def analyze(
         w_trace = wd_trace = None
         if not singular:
             if rcond < NEARLY_SINGULAR_D:
-                warnings.append(f"D is nearly singular (reciprocal condition {fmt(rcond)}): the "
-                                "trace form loses accuracy here; the robust form does not.")
+                warnings.append(Note(NoteCode.TRACE_NEARLY_SINGULAR,
+                                     f"D is nearly singular (reciprocal condition {fmt(rcond)}): "
+                                     "the trace form loses accuracy here; the robust form does "
+                                     "not."))
             w_trace = np.zeros(3) if nPd_eff == 0.0 else np.array(w_trace_t)
             if w_cols is not None:
                 vect_W = (0.5 * (w_cols[1][2] - w_cols[2][1]), 0.5 * (w_cols[2][0] - w_cols[0][2]),
                           0.5 * (w_cols[0][1] - w_cols[1][0]))
                 wd_trace = np.array(D_inv @ vect_W)
-        elif not collinear:
-            warnings.append(reason)
+        elif not collinear and reason is not None:
+            warnings.append(Note(NoteCode.TRACE_SINGULAR, reason))
         trace_form = TraceForm(True, singular, rcond, reason, w_trace, wd_trace)
     else:
         trace_form = TraceForm(False, False, float("nan"), "the trace form needs exactly 3 points",
@@ -367,8 +385,9 @@ def analyze(
         fixed = np.asarray(fixed_point, dtype=float)
         spherical = spherical_compatibility(p, v, a, fixed, labels=labels, tol=tol)
         if not spherical.compatible:
-            warnings.append("The data are not compatible with a spherical motion about the "
-                            "fixed point: " + "; ".join(spherical.messages))
+            warnings.append(Note(NoteCode.SPHERICAL_INCOMPATIBLE,
+                                 "The data are not compatible with a spherical motion about the "
+                                 "fixed point: " + "; ".join(spherical.messages)))
 
     return Analysis(
         n_points=n,

@@ -224,7 +224,7 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
             lines.append(("✔ spherical motion compatible" if a.spherical.compatible
                           else "✖ NOT compatible with a spherical motion")
                          + f" about {_v(a.fixed_point)}")
-    lines.extend(f"⚠ {w}" for w in result.warnings)
+    lines.extend(f"⚠ {w.text}" for w in result.warnings)
     return "\n".join(lines)
 
 

@@ -90,7 +90,8 @@ def analysis_to_json(a: Analysis, labels: list[str] | None = None) -> dict[str, 
             **compatibility_json(a.spherical, [*labels, "O"]),
         },
         "tolerance": a.tolerance,
-        "warnings": list(a.warnings),
+        "warnings": [w.text for w in a.warnings],
+        "warning_codes": [w.code.value for w in a.warnings],
     }
 
 
@@ -110,5 +111,6 @@ def wrench_to_json(w: "WrenchAnalysis", n_points: int, labels: list[str] | None 
             "point": _vec(w.line_point), "direction": _vec(w.line_direction)},
         "min_moment": _vec(w.min_moment),
         "pitch": _num(w.pitch),
-        "warnings": list(w.warnings),
+        "warnings": [x.text for x in w.warnings],
+        "warning_codes": [x.code.value for x in w.warnings],
     }

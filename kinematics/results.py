@@ -6,12 +6,57 @@ The app and the command line both call :func:`analyze`; neither does any math of
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
+
+
+class NoteCode(str, Enum):
+    """What a :class:`Note` is about: the app and the command line act on the code, never on
+    the sentence."""
+
+    COINCIDENT = "coincident"
+    """The points coincide: J = O, ω not determined."""
+    COLLINEAR = "collinear"
+    """The points are collinear: J singular, ω's component along their line is free."""
+    NEARLY_COLLINEAR = "nearly_collinear"
+    """ω is computed but poorly determined."""
+    AT_REST = "at_rest"
+    """Every velocity is zero: no screw axis."""
+    TRANSLATION = "translation"
+    """ω = 0, a pure translation: no screw axis."""
+    FIT_TRANSLATION = "fit_translation"
+    """Incompatible data whose best rigid fit has ω = 0."""
+    VELOCITY_INCOMPATIBLE = "velocity_incompatible"
+    LEAST_SQUARES = "least_squares"
+    """n > 3 compatible points: ω is the least-squares estimate (and fits exactly)."""
+    ACCELERATION_INCOMPATIBLE = "acceleration_incompatible"
+    TRACE_NEARLY_SINGULAR = "trace_nearly_singular"
+    TRACE_SINGULAR = "trace_singular"
+    """D singular although the points are not collinear (8.12)."""
+    SPHERICAL_INCOMPATIBLE = "spherical_incompatible"
+    PURE_COUPLE = "pure_couple"
+    """Wrench: all moments equal, f = 0, no line of action."""
+    FIT_COUPLE = "fit_couple"
+    """Wrench: incompatible moments whose best fit has f = 0."""
+    MOMENTS_INCOMPATIBLE = "moments_incompatible"
+    """Wrench: the moments do not come from a single wrench."""
+
+
+@dataclass(frozen=True, slots=True)
+class Note:
+    """A warning or remark of an analysis: a machine-readable ``code`` and the sentence a
+    student reads (``str(note)`` is the sentence)."""
+
+    code: NoteCode
+    text: str
+
+    def __str__(self) -> str:
+        return self.text
 
 
 class PairCheck(NamedTuple):
@@ -116,7 +161,11 @@ class Analysis:
     spherical: Compatibility | None
     """Compatibility with the fixed point (Exercise 8.6), if one was given."""
     tolerance: float
-    warnings: tuple[str, ...] = field(default=())
+    warnings: tuple[Note, ...] = field(default=())
+
+    def note(self, *codes: NoteCode) -> Note | None:
+        """The first warning with one of ``codes``, or None."""
+        return next((w for w in self.warnings if w.code in codes), None)
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (the ``--json`` output of the command line)."""

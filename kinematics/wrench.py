@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinematics.analysis import analyze
-from kinematics.results import Compatibility, TraceForm
+from kinematics.analysis import analyze, fmt
+from kinematics.results import Analysis, Compatibility, Note, NoteCode, TraceForm
 from kinematics.velocity import COMPATIBILITY_TOL
 
 
@@ -42,7 +42,7 @@ class WrenchAnalysis:
     """The least moment, (n·f/‖f‖²) f, attained on the line of action."""
     pitch: float | None
     """n·f / ‖f‖² (a length)."""
-    warnings: tuple[str, ...]
+    warnings: tuple[Note, ...]
 
 
 def analyze_wrench(points: object, moments: object, *, labels: list[str] | None = None,
@@ -55,11 +55,7 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
     and the screw axis of that field is the line of action of least moment.
     """
     result = analyze(points, moments, labels=labels, tol=tol)
-    warnings = [w.replace("velocities", "moments").replace("velocity", "moment")
-                .replace("a rigid motion", "a single wrench")
-                .replace("best rigid fit", "best-fitting wrench").replace("ω shown", "f shown")
-                for w in result.warnings
-                if "screw axis" not in w and "least-squares" not in w]
+    warnings = _wrench_notes(result)
     trace = result.trace_form
     force_trace = TraceForm(
         trace.applicable, trace.singular, trace.rcond, trace.reason,
@@ -68,8 +64,6 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
     force = None if result.omega is None else -result.omega
     line_point = line_direction = min_moment = None
     pitch = None
-    if result.omega_zero and result.velocity.compatible:
-        warnings.append("f = 0: all the moments are equal — a pure couple, with no line of action.")
     if result.screw_axis is not None:
         axis = result.screw_axis
         line_point = axis.point
@@ -87,3 +81,35 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
         pitch=pitch,
         warnings=tuple(warnings),
     )
+
+
+def _wrench_notes(result: Analysis) -> list[Note]:
+    """The analysis' notes about the moment field, said of a wrench (f = −ω)."""
+    notes: list[Note] = []
+    for note in result.warnings:
+        code = note.code
+        if code in (NoteCode.COINCIDENT, NoteCode.COLLINEAR):
+            what = "coincide" if code == NoteCode.COINCIDENT else "are collinear"
+            notes.append(Note(code, f"The points {what}: J = tr(R)1 − R is singular, so the "
+                              "force f is not determined (its component along their line is "
+                              "free)."))
+        elif code == NoteCode.NEARLY_COLLINEAR:
+            notes.append(Note(code, "The points are nearly collinear: the force is poorly "
+                              "determined by these moments."))
+        elif code in (NoteCode.AT_REST, NoteCode.TRANSLATION):
+            notes.append(Note(NoteCode.PURE_COUPLE, "f = 0: all the moments are equal — a pure "
+                              "couple, with no line of action."))
+        elif code == NoteCode.FIT_TRANSLATION:
+            notes.append(Note(NoteCode.FIT_COUPLE, "The best-fitting wrench has f = 0 (a pure "
+                              "couple), so there is no line of action to show."))
+        elif code == NoteCode.VELOCITY_INCOMPATIBLE:
+            comp = result.velocity
+            notes.append(Note(NoteCode.MOMENTS_INCOMPATIBLE,
+                              f"The moments are not compatible with a single wrench (residual "
+                              f"{fmt(comp.residual)}, tolerance {comp.tolerance:g})"
+                              + (": f shown is the best-fitting wrench (least squares)."
+                                 if result.omega is not None else ".")))
+        elif code in (NoteCode.TRACE_SINGULAR, NoteCode.TRACE_NEARLY_SINGULAR):
+            notes.append(note)
+        # LEAST_SQUARES and the motion-only notes say nothing about a wrench.
+    return notes

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 import numpy as np
 
 from kinematics.exact import format_float, mathml, mathml_vector
+from kinematics.results import NoteCode
 
 if TYPE_CHECKING:
     import viser
@@ -307,26 +308,25 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     out.append(compatibility_html(a.velocity, "Velocities", "PᵀṖ + ṖᵀP"))
     # The flags below say in words what the analysis warns about; those warnings are not
     # repeated under "Notes".
-    flagged: set[str] = set(a.velocity.messages)
+    flagged: set[NoteCode] = set()
 
-    def warning_about(*words: str) -> str | None:
-        for w in a.warnings:
-            if any(word in w for word in words):
-                flagged.add(w)
-                return w
-        return None
+    def warning_about(*codes: NoteCode) -> str | None:
+        note = a.note(*codes)
+        if note is None:
+            return None
+        flagged.add(note.code)
+        return note.text
 
     if a.collinear:
-        said = warning_about("collinear", "coincide")
+        said = warning_about(NoteCode.COLLINEAR, NoteCode.COINCIDENT)
         out.append(_warn("<b>ω not determined:</b> " + esc(
             said or "the points are collinear: J is singular, ω is not determined.")))
     tf = a.trace_form
     if tf.applicable and tf.singular and not a.collinear:
-        if tf.reason:
-            flagged.add(tf.reason)
+        flagged.add(NoteCode.TRACE_SINGULAR)
         out.append(_warn(f"<b>Trace form singular:</b> {esc(tf.reason or 'D is singular')}"))
     if a.omega_zero:
-        said = warning_about("screw axis")
+        said = warning_about(NoteCode.TRANSLATION, NoteCode.AT_REST, NoteCode.FIT_TRANSLATION)
         out.append(_warn("<b>ω = 0:</b> " + esc(
             said or "a pure translation (or rest): there is no screw axis.")))
 
@@ -395,9 +395,9 @@ def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
         out.append(compatibility_html(a.spherical, "Fixed-point (spherical) motion",
                                       "QᵀQ̇ + Q̇ᵀQ"))
 
-    notes = [w for w in a.warnings if w not in flagged]
+    notes = [w for w in a.warnings if w.code not in flagged]
     if notes:
-        items = "".join(f"<li>⚠ {esc(w)}</li>" for w in notes)
+        items = "".join(f"<li>⚠ {esc(w.text)}</li>" for w in notes)
         out.append(f'<h4>Notes</h4><ul class="warnings">{items}</ul>')
     if exact_pending:
         out.append('<p class="pending">computing the exact forms…</p>')
@@ -468,7 +468,7 @@ def wrench_html(results: "Results", units: Units, exact: dict[str, Any] | None,
                          + _unit(units.moment)))
     out.append(f'<h4>Wrench{fit_badge}</h4><table class="results">{"".join(rows)}</table>')
     if w.warnings:
-        items = "".join(f"<li>⚠ {esc(x)}</li>" for x in w.warnings)
+        items = "".join(f"<li>⚠ {esc(x.text)}</li>" for x in w.warnings)
         out.append(f'<h4>Notes</h4><ul class="warnings">{items}</ul>')
     if exact_pending:
         out.append('<p class="pending">computing the exact forms…</p>')

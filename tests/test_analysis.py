@@ -16,6 +16,7 @@ from kinematics import (
     omega_trace,
     screw_axis,
 )
+from kinematics.results import NoteCode
 from tests.test_book_answers import CUBE_P, CUBE_V, EX82_P, EX82_V, PLATE_A, PLATE_P, PLATE_V
 
 
@@ -23,14 +24,14 @@ def test_pure_translation_has_omega_zero_and_no_screw_axis() -> None:
     a = analyze(CUBE_P, np.tile([1.0, 2.0, 3.0], (3, 1)))
     assert a.omega_zero and np.array_equal(a.omega, np.zeros(3))
     assert a.screw_axis is None and a.velocity.compatible
-    assert any("pure translation" in w for w in a.warnings)
+    assert a.note(NoteCode.TRANSLATION) is not None
     assert a.to_json()["screw_axis"] is None and a.to_json()["omega"] == [0.0, 0.0, 0.0]
 
 
 def test_body_at_rest_is_said_to_be_at_rest() -> None:
     a = analyze(CUBE_P, np.zeros((3, 3)))
     assert a.omega_zero and a.screw_axis is None
-    assert any("at rest" in w for w in a.warnings)
+    assert a.note(NoteCode.AT_REST) is not None
 
 
 def test_translation_with_round_off_noise_is_still_a_translation() -> None:
@@ -44,7 +45,7 @@ def test_collinear_points_are_data_not_errors() -> None:
     a = analyze(p, np.array([[0, 1, -1], [0, 1, -1], [0, 1, -1]], dtype=float))
     assert a.collinear and a.omega is None and a.screw_axis is None
     assert a.trace_form.singular and "collinear" in a.trace_form.reason
-    assert any("collinear" in w for w in a.warnings)
+    assert a.note(NoteCode.COLLINEAR) is not None
     with pytest.raises(CollinearPointsError, match="collinear"):
         omega_robust(p, np.zeros((3, 3)))
     with pytest.raises(FormulationSingularError, match="collinear"):
@@ -53,7 +54,7 @@ def test_collinear_points_are_data_not_errors() -> None:
 
 def test_coincident_points_say_they_coincide() -> None:
     a = analyze(np.ones((3, 3)), np.zeros((3, 3)))
-    assert a.collinear and any("coincide" in w for w in a.warnings)
+    assert a.collinear and a.note(NoteCode.COINCIDENT) is not None
 
 
 def test_exercise_8_2_trace_form_raises_a_specific_error() -> None:
@@ -164,5 +165,5 @@ def test_a_pure_expansion_is_incompatible_and_not_called_a_translation() -> None
     p = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [-1, -1, -1]])
     a = analyze(p, 0.5 * p)  # every point moves away from the origin: not rigid
     assert not a.velocity.compatible and a.omega_zero and a.screw_axis is None
-    assert not any("pure translation" in w for w in a.warnings)
-    assert any("best rigid fit has ω = 0" in w for w in a.warnings)
+    assert a.note(NoteCode.TRANSLATION) is None
+    assert a.note(NoteCode.FIT_TRANSLATION) is not None

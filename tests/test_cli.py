@@ -75,7 +75,7 @@ def test_collinear_points_exit_0_with_null_omega_and_a_warning(tmp_path: Path) -
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["collinear"] is True and data["omega"] is None and data["screw_axis"] is None
-    assert any("collinear" in w for w in data["warnings"])
+    assert "collinear" in data["warning_codes"]
 
 
 def test_tolerance_flag_changes_the_verdict_on_rounded_data(tmp_path: Path) -> None:

@@ -14,6 +14,7 @@ from kinematics import (
     omega_robust,
     velocity_compatibility_residual,
 )
+from kinematics.results import NoteCode
 from kinematics.matrices import D_matrix, J_matrix, P_matrix, R_matrix, cross_product_matrix, vect
 from tests.rigid import random_rigid_motion, random_rotation
 
@@ -185,7 +186,7 @@ def test_collinear_points_have_tr_P2_equal_tr2_P_and_singular_J(seed, t, n) -> N
         omega_robust(p, rng.normal(size=(n, 3)))
     a = analyze(p, np.zeros((n, 3)) + 1.0)
     assert a.collinear and a.omega is None and a.screw_axis is None
-    assert any("collinear" in w for w in a.warnings)
+    assert a.note(NoteCode.COLLINEAR) is not None
 
 
 @settings(max_examples=100, deadline=None)

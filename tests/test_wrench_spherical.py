@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinematics import analyze, analyze_wrench
+from kinematics.results import NoteCode
 from kinematics.matrices import D_matrix, P_matrix, vect
 from tests.rigid import random_rigid_motion, well_spread_points
 
@@ -87,4 +88,4 @@ def test_a_rigid_motion_that_moves_the_fixed_point_fails_the_spherical_test(seed
     assert res.velocity.compatible  # rigid, but O is not at rest
     assert not res.spherical.compatible
     assert any(pc.j == 4 for pc in res.spherical.mismatched_pairs)  # a pair with O (index 4)
-    assert any("spherical" in w for w in res.warnings)
+    assert res.note(NoteCode.SPHERICAL_INCOMPATIBLE) is not None
