@@ -23,15 +23,16 @@ from kinematics.velocity import (
     COMPATIBILITY_TOL,
     TRACE_SINGULAR_TOL,
     _raise_if_collinear,
-    blockwise,
     _robust_solve,
+    blockwise,
     rcond_frobenius,
     sum_cross,
     trace_singularity_reason,
 )
 
 
-def _inputs(points: object, accelerations: object, omega: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _inputs(points: object, accelerations: object,
+            omega: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = as_point_array(points, "points")
     a = as_point_array(accelerations, "accelerations")
     if a.shape != p.shape:

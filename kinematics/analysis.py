@@ -16,7 +16,6 @@ from collections.abc import Callable
 import numpy as np
 
 from kinematics import vec3 as v3
-
 from kinematics.errors import InputError
 from kinematics.matrices import (
     P_matrix,

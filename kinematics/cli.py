@@ -17,8 +17,9 @@ import argparse
 import json
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -229,7 +230,8 @@ def text_report(problem: Problem, result: Any, title: str = "") -> str:
 
 
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m kinematics", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m kinematics",
+                                     description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     an = sub.add_parser("analyze", help="analyse a problem file or a preset")
     an.add_argument("problem", nargs="?", help="JSON problem file")

@@ -13,7 +13,7 @@ from kinematics.errors import InputError
 
 
 def as_point_array(values: object, name: str = "points", min_points: int = 3) -> np.ndarray:
-    """Validate and convert ``values`` to a float array of shape ``(..., n, 3)``, n ≥ ``min_points``.
+    """Validate and convert ``values`` to a float array ``(..., n, 3)``, n ≥ ``min_points``.
 
     Raises :class:`InputError` naming ``name`` for wrong shapes, too few points and
     non-finite numbers (the first offending entry is named, e.g. ``velocities[0][2]``).

@@ -95,7 +95,8 @@ def analysis_to_json(a: Analysis, labels: list[str] | None = None) -> dict[str, 
     }
 
 
-def wrench_to_json(w: "WrenchAnalysis", n_points: int, labels: list[str] | None = None) -> dict[str, Any]:
+def wrench_to_json(w: WrenchAnalysis, n_points: int,
+                   labels: list[str] | None = None) -> dict[str, Any]:
     """JSON form of a :class:`~kinematics.wrench.WrenchAnalysis`."""
     labels = labels or [f"P{k + 1}" for k in range(n_points)]
     tf = w.force_trace

@@ -6,7 +6,7 @@ The app and the command line both call :func:`analyze`; neither does any math of
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
 
 
-class NoteCode(str, Enum):
+class NoteCode(StrEnum):
     """What a :class:`Note` is about: the app and the command line act on the code, never on
     the sentence."""
 
@@ -152,7 +152,7 @@ class Analysis:
     velocity: Compatibility
     trace_form: TraceForm
     screw_axis: ScrewAxis | None
-    min_speed_set: "MinSpeedSet | None"
+    min_speed_set: MinSpeedSet | None
     omega_dot: np.ndarray | None
     """Robust form (8.33); None without accelerations or when ω is undetermined."""
     acceleration: Compatibility | None

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinematics.results import ScrewAxis
 from kinematics.errors import InputError
 from kinematics.matrices import cross
+from kinematics.results import ScrewAxis
 
 
 def screw_axis(omega: object, point: object, velocity: object) -> ScrewAxis:

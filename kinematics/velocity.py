@@ -66,7 +66,8 @@ def rcond_frobenius(A: np.ndarray) -> np.ndarray:
         return np.where(rank_le_1 | (n_a == 0), 0.0, 3.0 * np.abs(det) / (n_a * n_adj))
 
 
-def _check_pair(points: object, velocities: object, names: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
+def _check_pair(points: object, velocities: object,
+                names: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
     p = as_point_array(points, names[0])
     v = as_point_array(velocities, names[1])
     if p.shape != v.shape:

@@ -15,8 +15,9 @@ with the drag handles without re-entering the session.
 from __future__ import annotations
 
 import html
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -197,7 +198,7 @@ class Magnitudes:
     """The problem's own size of each kind of quantity, from its data (display only: a
     value below :data:`ROUND_OFF` of it is round-off and is shown as 0)."""
 
-    def __init__(self, state: "State") -> None:
+    def __init__(self, state: State) -> None:
         def largest(kind: str) -> float:
             arr = state.array(kind)
             if arr is None or len(arr) == 0:
@@ -299,7 +300,7 @@ def compatibility_html(comp: Any, what: str, symbol: str) -> str:
     return _verdict(False, f"{what} incompatible", detail)
 
 
-def motion_html(results: "Results", units: Units, exact: dict[str, Any] | None,
+def motion_html(results: Results, units: Units, exact: dict[str, Any] | None,
                 exact_pending: bool) -> str:
     """The results block for point velocities (and accelerations)."""
     a = results.analysis
@@ -414,8 +415,9 @@ def min_speed_html(ms: Any, units: Units, length: float = 0.0) -> str:
         text = (f"the piece of the ISA inside the body, from {float_vector(pts[0], length)} to "
                 f"{float_vector(pts[1], length)}{unit}")
     elif ms.kind == "segment_near_axis":
-        text = (f"the body edge/face segment nearest the ISA, from {float_vector(pts[0], length)} to "
-                f"{float_vector(pts[1], length)}{unit}, at distance {number(ms.distance, length)}{unit}")
+        text = (f"the body edge/face segment nearest the ISA, from "
+                f"{float_vector(pts[0], length)} to {float_vector(pts[1], length)}{unit}, "
+                f"at distance {number(ms.distance, length)}{unit}")
     else:
         text = (f"the single body point {float_vector(pts[0], length)}{unit}, at distance "
                 f"{number(ms.distance, length)}{unit} from the ISA")
@@ -432,7 +434,7 @@ def conditions_html(comp: Any, title: str) -> str:
             f'{float_matrix(m, 1.0)}</details>')  # dimensionless (scaled by the data)
 
 
-def wrench_html(results: "Results", units: Units, exact: dict[str, Any] | None,
+def wrench_html(results: Results, units: Units, exact: dict[str, Any] | None,
                 exact_pending: bool) -> str:
     w = results.wrench
     mag = Magnitudes(results.state)
@@ -475,7 +477,7 @@ def wrench_html(results: "Results", units: Units, exact: dict[str, Any] | None,
     return "".join(out)
 
 
-def results_html(results: "Results", units: Units, exact: dict[str, Any] | None = None,
+def results_html(results: Results, units: Units, exact: dict[str, Any] | None = None,
                  exact_pending: bool = False) -> str:
     """The whole results block (pure function of the results: testable without a browser)."""
     if results.error is not None:
@@ -510,7 +512,7 @@ def about_html(preset: Any) -> str:
             f'<ol class="parts">{parts}</ol>{unit_note}{recon}</div>')
 
 
-def errors_html(errors: dict[tuple[str, int], "FieldError"], state: "State") -> str:
+def errors_html(errors: dict[tuple[str, int], FieldError], state: State) -> str:
     """One line per bad entry: which field, what is wrong, pointing at the character."""
     if not errors:
         return ""
@@ -539,8 +541,8 @@ def errors_html(errors: dict[tuple[str, int], "FieldError"], state: "State") -> 
 class Panel:
     """GUI handles of one client, created once (preset-independent part) and per preset."""
 
-    def __init__(self, client: "viser.ClientHandle", presets: dict[str, Any],
-                 session: "Session", *, css: str = "") -> None:
+    def __init__(self, client: viser.ClientHandle, presets: dict[str, Any],
+                 session: Session, *, css: str = "") -> None:
         self.client = client
         self.gui = gui = client.gui
         self.session = session
@@ -632,7 +634,7 @@ class Panel:
 
     # ---- per preset ---------------------------------------------------------------------
 
-    def build(self, preset: Any, state: "State", drag_modes: list[str], drag_mode: str) -> None:
+    def build(self, preset: Any, state: State, drag_modes: list[str], drag_mode: str) -> None:
         """Show ``preset``: its text, and one text field per vector of its data."""
         gui = self.gui
         self.units = Units(preset)
@@ -665,8 +667,8 @@ class Panel:
 
     # ---- per event ----------------------------------------------------------------------
 
-    def show_field_errors(self, errors: dict[tuple[str, int], "FieldError"],
-                          state: "State") -> None:
+    def show_field_errors(self, errors: dict[tuple[str, int], FieldError],
+                          state: State) -> None:
         """Mark the bad fields (label gets "⚠") and say what is wrong; results untouched."""
         with self.quiet():
             for key, handle in self.fields.items():
@@ -674,8 +676,8 @@ class Panel:
                 handle.label = f"{base} ⚠" if key in errors else base
             self.errors.content = errors_html(errors, state)
 
-    def update(self, results: "Results", exact: dict[str, Any] | None, exact_pending: bool,
-               errors: dict[tuple[str, int], "FieldError"], *, refresh_fields: bool) -> None:
+    def update(self, results: Results, exact: dict[str, Any] | None, exact_pending: bool,
+               errors: dict[tuple[str, int], FieldError], *, refresh_fields: bool) -> None:
         state = results.state
         with self.quiet():
             if refresh_fields:

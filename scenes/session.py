@@ -21,9 +21,10 @@ import logging
 import threading
 import time
 from collections import OrderedDict, deque
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -178,7 +179,7 @@ class State:
             return None
         return [e.exact for e in entries]  # type: ignore[misc]
 
-    def copy(self) -> "State":
+    def copy(self) -> State:
         return State(
             self.preset_id,
             list(self.labels),
@@ -271,7 +272,7 @@ def compute(state: State, body: Any | None) -> Results:
 # Exact (sympy) results: shared cache and workers; sympy is slow, the same preset is opened
 # by many students.
 _EXACT_POOL = ThreadPoolExecutor(max_workers=2, thread_name_prefix="exact")
-_EXACT_CACHE: "OrderedDict[tuple, dict[str, Any] | None]" = OrderedDict()
+_EXACT_CACHE: OrderedDict[tuple, dict[str, Any] | None] = OrderedDict()
 _EXACT_CACHE_LOCK = threading.Lock()
 _EXACT_CACHE_SIZE = 128
 
@@ -361,7 +362,7 @@ class Timing:
 class Session:
     """One browser tab: its state, its scene (:class:`View`) and its panel (:class:`Panel`)."""
 
-    def __init__(self, client: "viser.ClientHandle", presets: dict[str, Any],
+    def __init__(self, client: viser.ClientHandle, presets: dict[str, Any],
                  preset_id: str | None = None, *, css: str = "") -> None:
         from scenes.panel import Panel
         from scenes.view import View
@@ -589,10 +590,10 @@ def _log_failure(future: Any) -> None:
 
 
 def make_session_factory(presets: dict[str, Any], preset_id: str | None,
-                         css: str = "") -> Callable[["viser.ClientHandle"], Session]:
+                         css: str = "") -> Callable[[viser.ClientHandle], Session]:
     """A ``client -> Session`` builder for ``server.on_client_connect``."""
 
-    def factory(client: "viser.ClientHandle") -> Session:
+    def factory(client: viser.ClientHandle) -> Session:
         return Session(client, presets, preset_id, css=css)
 
     return factory

@@ -14,8 +14,9 @@ scene also has a label.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -87,7 +88,7 @@ class Scales:
     angular_acc: float
 
 
-def fit_scales(state: "State", mesh: "trimesh.Trimesh | None") -> Scales:
+def fit_scales(state: State, mesh: trimesh.Trimesh | None) -> Scales:
     """Arrow scales and the scene box for ``state`` (drawing geometry only)."""
     pts = state.array("points")
     assert pts is not None
@@ -185,7 +186,7 @@ def camera_pose(sc: Scales, direction: np.ndarray = DEFAULT_VIEW
 class View:
     """Scene nodes of one client; created per preset, updated in place per event."""
 
-    def __init__(self, client: "viser.ClientHandle",
+    def __init__(self, client: viser.ClientHandle,
                  on_gizmo: Callable[[int, np.ndarray, str], None]) -> None:
         self.client = client
         self.scene = client.scene
@@ -230,7 +231,7 @@ class View:
             name, radius=radius, color=color, subdivisions=2, visible=visible,
             cast_shadow=False, receive_shadow=False))
 
-    def build(self, state: "State", mesh: "trimesh.Trimesh | None") -> None:
+    def build(self, state: State, mesh: trimesh.Trimesh | None) -> None:
         """Create this preset's nodes (removing the previous preset's)."""
         for node in self._nodes:
             try:
@@ -347,7 +348,7 @@ class View:
                                  float(sc.high[2]) + 0.12 * L)
 
 
-    def fit_to_results(self, results: "Results") -> None:
+    def fit_to_results(self, results: Results) -> None:
         """Fit the ω / ω̇ (or force) arrow scales and the camera to a preset's first results.
 
         Done once per preset: during drags the scales stay fixed, so arrows grow and shrink
@@ -397,7 +398,7 @@ class View:
 
     # ---- drag handles <-> data -----------------------------------------------------------
 
-    def gizmo_position(self, kind: str, index: int, state: "State") -> np.ndarray:
+    def gizmo_position(self, kind: str, index: int, state: State) -> np.ndarray:
         """Where the handle of point ``index`` sits when dragging ``kind``."""
         assert self.scales is not None
         p = state.vectors["points"][index].values
@@ -407,7 +408,7 @@ class View:
         return p + scale * state.vectors[kind][index].values
 
     def value_from_gizmo(self, kind: str, index: int, position: np.ndarray,
-                         state: "State") -> np.ndarray:
+                         state: State) -> np.ndarray:
         """Inverse of :meth:`gizmo_position`: the vector a handle at ``position`` means."""
         assert self.scales is not None
         if kind == "points":
@@ -435,7 +436,7 @@ class View:
         handle.visible = True
         return True
 
-    def update(self, results: "Results", drag_mode: str, show_accelerations: bool, *,
+    def update(self, results: Results, drag_mode: str, show_accelerations: bool, *,
                skip_gizmo: int | None = None) -> None:
         """Move every node to show ``results`` (in place)."""
         assert self.scales is not None
@@ -508,7 +509,7 @@ class View:
 
     # ---- label layout (drawing geometry only) --------------------------------------------
 
-    def _declutter(self, results: "Results", pts: np.ndarray) -> None:
+    def _declutter(self, results: Results, pts: np.ndarray) -> None:
         """Place the scene's labels so that they do not cover one another (as seen from the
         camera pose this preset opened with), and the headline below the drawing.
 
@@ -594,7 +595,7 @@ class View:
             if px is not None:
                 boxes.append((px[0] - 5, px[1] - 5, px[0] + 5, px[1] + 5))
         # Fixed labels: the pair diagnoses and the axis label.
-        for line, label in self.pairs.values():
+        for _line, label in self.pairs.values():
             if label.visible:
                 px = to_px(np.asarray(label.position, float))
                 if px is not None:
@@ -694,7 +695,7 @@ class View:
         self.axis_label.visible = True
         return q
 
-    def _update_motion(self, a: Any, state: "State", show_acc: bool, comp: Any) -> None:
+    def _update_motion(self, a: Any, state: State, show_acc: bool, comp: Any) -> None:
         sc = self.scales
         assert sc is not None
         L = sc.size
@@ -767,7 +768,7 @@ class View:
                 t for t in (self.verdict.text, "✖ accelerations incompatible") if t)
         self.verdict.visible = bool(self.verdict.text)
 
-    def _update_wrench(self, w: Any, state: "State", comp: Any) -> None:
+    def _update_wrench(self, w: Any, state: State, comp: Any) -> None:
         sc = self.scales
         assert sc is not None
         L = sc.size
@@ -825,7 +826,7 @@ def _nice_step(x: float) -> float:
     return float(nice * 10**exp)
 
 
-def _feature_edges(mesh: "trimesh.Trimesh", angle_deg: float = 20.0) -> np.ndarray:
+def _feature_edges(mesh: trimesh.Trimesh, angle_deg: float = 20.0) -> np.ndarray:
     """Edges of the body where faces meet at an angle (the cube's edges, not its diagonals)."""
     try:
         adjacency = mesh.face_adjacency

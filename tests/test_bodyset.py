@@ -125,7 +125,7 @@ def clip_line_convex(mesh, a, d):
 
 
 def chord_2d(p, d, polygon):
-    """End points of the chord of the 2D line p + s d across a convex polygon (edge intersections)."""
+    """End points of the chord of the 2D line p + s d across a convex polygon (edge crossings)."""
     p, d = np.asarray(p, float), np.asarray(d, float)
     ss = []
     for i in range(len(polygon)):

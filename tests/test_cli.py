@@ -131,10 +131,12 @@ def test_presets_command_lists_every_preset_file() -> None:
          "velocities[2]"),
         ('{"points": [[0,0,0],[1,0,0],[0,1,0]], '
          '"velocities": [["__import__(\'os\')",0,0],[0,0,0],[0,0,0]]}', "velocities[0][0]"),
-        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [["9**9**9**9",0,0],[0,0,0],[0,0,0]]}',
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], '
+         '"velocities": [["9**9**9**9",0,0],[0,0,0],[0,0,0]]}',
          "velocities[0][0]"),
         ('[1, 2, 3]', "expected a JSON object"),
-        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], "velocities": [[0,0,0],[0,0,0],[0,0,0]], "oops": 1}',
+        ('{"points": [[0,0,0],[1,0,0],[0,1,0]], '
+         '"velocities": [[0,0,0],[0,0,0],[0,0,0]], "oops": 1}',
          "unknown key 'oops'"),
     ],
 )

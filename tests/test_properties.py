@@ -14,8 +14,8 @@ from kinematics import (
     omega_robust,
     velocity_compatibility_residual,
 )
-from kinematics.results import NoteCode
 from kinematics.matrices import D_matrix, J_matrix, P_matrix, R_matrix, cross_product_matrix, vect
+from kinematics.results import NoteCode
 from tests.rigid import random_rigid_motion, random_rotation
 
 seeds = st.integers(0, 2**32 - 1)

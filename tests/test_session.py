@@ -8,18 +8,20 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import pytest
 import viser
 
-from scenes.panel import about_html, errors_html, field_label, results_html, Units
+from scenes.panel import Units, about_html, errors_html, field_label, results_html
 from scenes.presets import load_presets
 from scenes.session import FieldError, Session, State, VectorEntry, parse_vector
+
 PRESETS = load_presets()
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -389,6 +391,7 @@ def test_worked_solutions_are_shown_folded_and_escaped() -> None:
     evil = SimpleNamespace(**{**{k: getattr(preset, k) for k in ("kind", "number", "title",
                                                                 "summary", "units")},
                               "reconstructed": None,
-                              "parts": (SimpleNamespace(label="a", question="q",
-                                                        explanation="<img src=x onerror=alert(1)>"),)})
+                              "parts": (SimpleNamespace(
+                                  label="a", question="q",
+                                  explanation="<img src=x onerror=alert(1)>"),)})
     assert "<img" not in about_html(evil)

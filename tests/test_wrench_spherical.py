@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinematics import analyze, analyze_wrench
-from kinematics.results import NoteCode
 from kinematics.matrices import D_matrix, P_matrix, vect
+from kinematics.results import NoteCode
 from tests.rigid import random_rigid_motion, well_spread_points
 
 S2, S3, S6 = np.sqrt(2), np.sqrt(3), np.sqrt(6)
