@@ -4,7 +4,9 @@ Mechanical Systems*, as pure functions on numpy arrays (no UI).
 Start with :func:`analyze`; the building blocks are in :mod:`kinematics.matrices`,
 :mod:`kinematics.velocity`, :mod:`kinematics.acceleration`, :mod:`kinematics.screw`,
 :mod:`kinematics.bodyset`, :mod:`kinematics.wrench` and :mod:`kinematics.spherical`; exact
-input and display in :mod:`kinematics.exact` and :mod:`kinematics.symbolic`.
+input in :mod:`kinematics.expressions` (over the grammar of :mod:`kinematics.grammar`), exact
+algebra in :mod:`kinematics.radicals` and :mod:`kinematics.symbolic`, exact display in
+:mod:`kinematics.display`; the JSON and text reports in :mod:`kinematics.report`.
 """
 
 from kinematics.acceleration import (

@@ -24,8 +24,9 @@ from typing import Any
 import numpy as np
 
 from kinematics.analysis import analyze, fmt
+from kinematics.display import vector_text
 from kinematics.errors import InputError, KinematicsError
-from kinematics.exact import parse_value, parse_vectors, vector_text
+from kinematics.expressions import parse_value, parse_vectors
 from kinematics.report import analysis_to_json, wrench_to_json
 from kinematics.velocity import COMPATIBILITY_TOL
 from kinematics.wrench import analyze_wrench

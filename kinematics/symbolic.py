@@ -1,7 +1,7 @@
 """Exact (sympy) versions of chapter 8's robust formulas, for display.
 
 The live app computes with floats (numpy). When every input is exact — lists of rows of sympy
-numbers as returned by :func:`kinematics.exact.parse_vectors` — these functions give the
+numbers as returned by :func:`kinematics.expressions.parse_vectors` — these functions give the
 same results in closed form, e.g. ``ω = ½(−1, √2, 0)`` for Example 8.3.1.
 
 Notation (chapter 8): the points ``p_i`` (``n ≥ 3`` rows of the input), their centroid
@@ -25,14 +25,14 @@ from typing import Any
 import sympy
 
 from kinematics.errors import InputError
-from kinematics.exact import expression_cost, is_exact, radical_form
+from kinematics.radicals import expression_cost, is_exact, radical_form
 
 __all__ = ["TIME_BUDGET", "exact_omega", "exact_omega_dot", "exact_screw"]
 
 TIME_BUDGET = 2.0
 """Seconds after which an exact computation is abandoned (``None``)."""
 MAX_ENTRY_COST = 200
-"""Inputs whose entries cost more than this (:func:`~kinematics.exact.expression_cost`)
+"""Inputs whose entries cost more than this (:func:`~kinematics.radicals.expression_cost`)
 are not attempted."""
 _SINGULAR_TOLERANCE = sympy.Float("1e-40", 50)
 
@@ -108,7 +108,7 @@ def _omega_vector(omega: Any) -> sympy.Matrix | None:
 
 def _simp(e: sympy.Expr, clock: _Clock) -> sympy.Expr:
     """Canonical form: for sums of square roots of integers (the book's data) the exact
-    :func:`~kinematics.exact.radical_form`, in which zero is ``0``; otherwise sympy's
+    :func:`~kinematics.radicals.radical_form`, in which zero is ``0``; otherwise sympy's
     ``radsimp`` (rationalized denominators), expanded."""
     clock.check()
     if e.is_Rational:

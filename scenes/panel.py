@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from kinematics.exact import format_float, mathml, mathml_vector
+from kinematics.display import format_float, mathml, mathml_vector
 from kinematics.results import NoteCode
 
 if TYPE_CHECKING:
@@ -137,13 +137,13 @@ def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
 
 
 def exact_vector(exprs: Sequence[Any]) -> str:
-    from kinematics.exact import vector_text
+    from kinematics.display import vector_text
 
     return _math(mathml_vector(list(exprs)), vector_text(list(exprs)))
 
 
 def exact_scalar(expr: Any) -> str:
-    from kinematics.exact import exact_text
+    from kinematics.display import exact_text
 
     return _math(mathml(expr), exact_text(expr))
 
@@ -256,7 +256,7 @@ def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None,
         return "—"
     if exact is not None:
         try:
-            from kinematics.exact import vector_text
+            from kinematics.display import vector_text
 
             shown = exact_vector(exact)
             approx = [float(e) for e in exact]  # the exact value's decimals, not round-off
@@ -274,7 +274,7 @@ def scalar_html(value: float | None, exact: Any = None, scale: float = 0.0) -> s
         return "—"
     if exact is not None:
         try:
-            from kinematics.exact import exact_text
+            from kinematics.display import exact_text
 
             approx = float(exact)
             if exact_text(exact) == format_float(approx):

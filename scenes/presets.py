@@ -5,7 +5,7 @@ and loads it. A bad file raises :class:`PresetError` whose message names the fil
 field, e.g. ``"example-8.2.1c.toml: data.velocities[1][2]: unknown name 'x' ..."``.
 
 Numbers in a file are TOML numbers or exact-expression strings (``"sqrt(2)/4"``), parsed only
-by :func:`kinematics.exact.parse_value` (a whitelist parser: no eval).
+by :func:`kinematics.expressions.parse_value` (a whitelist parser: no eval).
 
 File format (every table and field; unknown fields are refused, to catch typos)::
 
@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from kinematics.exact import parse_value
+from kinematics.expressions import parse_value
 from scenes.bodies import SHAPES, BodySpec
 
 __all__ = [

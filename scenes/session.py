@@ -29,8 +29,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from kinematics import analyze, analyze_wrench
+from kinematics.display import format_float
 from kinematics.errors import ExpressionError, KinematicsError
-from kinematics.exact import format_float, parse_value
+from kinematics.expressions import parse_value
 
 if TYPE_CHECKING:
     import viser

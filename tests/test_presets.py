@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from kinematics.exact import parse_value
+from kinematics.expressions import parse_value
 from scenes.bodies import build_body
 from scenes.presets import (
     ANSWERS,

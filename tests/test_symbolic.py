@@ -8,8 +8,10 @@ import sympy
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from kinematics.display import vector_text
 from kinematics.errors import InputError
-from kinematics.exact import parse_vectors, radical_form, vector_text
+from kinematics.expressions import parse_vectors
+from kinematics.radicals import radical_form
 from kinematics.symbolic import exact_omega, exact_omega_dot, exact_screw
 
 R = sympy.Rational
