@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -166,9 +166,3 @@ class Analysis:
     def note(self, *codes: NoteCode) -> Note | None:
         """The first warning with one of ``codes``, or None."""
         return next((w for w in self.warnings if w.code in codes), None)
-
-    def to_json(self) -> dict[str, Any]:
-        """A JSON-ready dict (the ``--json`` output of the command line)."""
-        from kinematics.report import analysis_to_json
-
-        return analysis_to_json(self)

@@ -16,6 +16,7 @@ from kinematics import (
     omega_trace,
     screw_axis,
 )
+from kinematics.report import analysis_to_json
 from kinematics.results import NoteCode
 from tests.test_book_answers import CUBE_P, CUBE_V, EX82_P, EX82_V, PLATE_A, PLATE_P, PLATE_V
 
@@ -25,7 +26,8 @@ def test_pure_translation_has_omega_zero_and_no_screw_axis() -> None:
     assert a.omega_zero and np.array_equal(a.omega, np.zeros(3))
     assert a.screw_axis is None and a.velocity.compatible
     assert a.note(NoteCode.TRANSLATION) is not None
-    assert a.to_json()["screw_axis"] is None and a.to_json()["omega"] == [0.0, 0.0, 0.0]
+    data = analysis_to_json(a)
+    assert data["screw_axis"] is None and data["omega"] == [0.0, 0.0, 0.0]
 
 
 def test_body_at_rest_is_said_to_be_at_rest() -> None:
@@ -116,7 +118,7 @@ def test_labels_appear_in_messages() -> None:
 
 
 def test_json_has_the_documented_keys_and_is_serialisable() -> None:
-    data = analyze(PLATE_P, PLATE_V, PLATE_A).to_json()
+    data = analysis_to_json(analyze(PLATE_P, PLATE_V, PLATE_A))
     for key in ("n_points", "collinear", "omega", "velocity", "trace_formulation",
                 "screw_axis", "omega_dot", "acceleration", "warnings"):
         assert key in data
@@ -131,7 +133,7 @@ def test_json_trace_formulation_is_null_for_four_points() -> None:
     p = np.vstack([CUBE_P, [[1.0, 0, 0]]])
     w = np.array([1.0, -1, 1])
     v = np.cross(w, p - p[0]) + CUBE_V[0]
-    data = analyze(p, v).to_json()
+    data = analysis_to_json(analyze(p, v))
     assert data["trace_formulation"] is None and data["velocity"]["compatible"]
     np.testing.assert_allclose(data["omega"], w, atol=1e-12)
 
