@@ -11,16 +11,21 @@ class KinematicsError(ValueError):
     """Base class of every error raised on bad or degenerate data."""
 
 
-class InputError(KinematicsError):
-    """Malformed input: wrong shape, too few points, NaN/inf, mismatched counts.
-
-    ``where`` names the offending value, e.g. ``"velocities[0][0]"`` (or ``""``).
-    """
+class _NamedValueError(KinematicsError):
+    """An error about one value: ``where`` names it (or is ``""``), ``reason`` is the message
+    without that name."""
 
     def __init__(self, message: str, where: str = "") -> None:
         super().__init__(f"{where}: {message}" if where else message)
         self.where = where
         self.reason = message
+
+
+class InputError(_NamedValueError):
+    """Malformed input: wrong shape, too few points, NaN/inf, mismatched counts.
+
+    ``where`` names the offending value, e.g. ``"velocities[0][0]"`` (or ``""``).
+    """
 
 
 class CollinearPointsError(KinematicsError):
@@ -50,3 +55,9 @@ class ExpressionError(KinematicsError):
         if where:
             full = f"{where}: {full}"
         super().__init__(full)
+
+
+
+class ResultError(_NamedValueError):
+    """A result cannot be given: e.g. one of its values is not a finite number (data beyond the
+    range the analysis can represent). ``where`` names the value, e.g. ``"omega[1]"``."""

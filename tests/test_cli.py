@@ -12,6 +12,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def strict_json(text: str) -> object:
+    """``json.loads`` that refuses NaN and ±Infinity, which are not JSON."""
+    def refuse(name: str) -> object:
+        raise AssertionError(f"the output holds {name}, which is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
 def run(*args: str, timeout: float = 60) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "kinematics", *args], cwd=ROOT,
                           capture_output=True, text=True, timeout=timeout)
@@ -35,7 +43,8 @@ PLATE = {
 def test_json_output_of_example_8_3_1_has_the_books_answers(tmp_path: Path) -> None:
     out = run("analyze", write(tmp_path, PLATE), "--json")
     assert out.returncode == 0, out.stderr
-    data = json.loads(out.stdout)
+    data = strict_json(out.stdout)
+    assert isinstance(data, dict)
     assert data["n_points"] == 3 and data["collinear"] is False
     assert data["velocity"]["compatible"] is True and data["velocity"]["mismatched_pairs"] == []
     assert data["omega"] == pytest.approx([-0.5, 2**0.5 / 2, 0.0], abs=1e-12)
@@ -103,7 +112,7 @@ def test_wrench_problem_reports_force_and_line_of_action(tmp_path: Path) -> None
 def test_presets_analyse_from_the_command_line(preset: str) -> None:
     out = run("analyze", "--preset", preset, "--json")
     assert out.returncode == 0, out.stderr
-    json.loads(out.stdout)
+    strict_json(out.stdout)
 
 
 def test_presets_command_lists_every_preset_file() -> None:
@@ -155,3 +164,53 @@ def test_missing_file_and_unknown_preset_exit_2(tmp_path: Path) -> None:
                            (["analyze"], "either a PROBLEM.json")):
         out = run(*args)
         assert out.returncode == 2 and expected in out.stderr and "Traceback" not in out.stderr
+
+
+def test_rows_given_as_strings_read_like_typed_fields(tmp_path: Path) -> None:
+    as_strings = {key: [", ".join(str(x) for x in row) for row in rows]
+                  for key, rows in PLATE.items()}
+    out = run("analyze", write(tmp_path, as_strings), "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    reference = json.loads(run("analyze", write(tmp_path, PLATE, "list.json"), "--json").stdout)
+    assert data["omega"] == reference["omega"]
+    assert data["omega_dot"] == reference["omega_dot"]
+    text = run("analyze", write(tmp_path, as_strings)).stdout
+    assert "½(−1, √2, 0)" in text  # the exact forms survive: every component is exact
+
+
+def test_bad_string_row_names_the_row_and_the_character(tmp_path: Path) -> None:
+    problem = {"points": ["0, 0, 0", "1, 0, 0", "0, 1, 0"],
+               "velocities": ["0, 0, 0", "0, 0, 2sqrt(2)", "0, 0, 0"]}
+    out = run("analyze", write(tmp_path, problem))
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.strip().splitlines() == [
+        "error: velocities[1]: component 3: missing operator before the name 'sqrt': implicit "
+        "multiplication is not allowed, write '*' (e.g. 2*sqrt(3)) at position 8 of "
+        "'0, 0, 2sqrt(2)'"]
+
+
+# Magnitudes at the edges of floating point: the answer is either right and finite, or a
+# one-line refusal -- never NaN or Infinity in the output, never a traceback.
+_EXTREME = [(f"positions {s:g}", [[0, 0, 0], [s, 0, 0], [0, s, 0]],
+             [[0, 0, 0], [0, 0, s], [0, 0, 0]]) for s in (1e-60, 1e-50, 1e-45, 1e52, 1e60)]
+_EXTREME += [(f"velocities {s:g}", [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+              [[s, 0, 0], [s, 0, s], [s, 0, 0]]) for s in (1e-300, 1e-160, 1e80)]
+
+
+@pytest.mark.parametrize(("name", "points", "velocities"), _EXTREME, ids=[e[0] for e in _EXTREME])
+@pytest.mark.parametrize("mode", [["--json"], []], ids=["json", "text"])
+def test_extreme_magnitudes_give_a_finite_answer_or_one_error_line(
+        tmp_path: Path, name: str, points: list, velocities: list, mode: list[str]) -> None:
+    out = run("analyze", write(tmp_path, {"points": points, "velocities": velocities}), *mode)
+    assert "Traceback" not in out.stderr, out.stderr
+    if out.returncode == 2:
+        lines = out.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), out.stderr
+        assert out.stdout == ""
+        return
+    assert out.returncode == 0, out.stderr
+    if mode:
+        strict_json(out.stdout)
+    else:
+        assert "nan" not in out.stdout.lower() and "inf" not in out.stdout.lower()
