@@ -21,6 +21,7 @@ from kinematics.errors import (
     FormulationSingularError,
     InputError,
     KinematicsError,
+    ResultError,
 )
 from kinematics.results import (
     Analysis,
@@ -46,6 +47,7 @@ __all__ = [
     "Note",
     "NoteCode",
     "PairCheck",
+    "ResultError",
     "ScrewAxis",
     "TraceForm",
     "WrenchAnalysis",
