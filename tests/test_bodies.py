@@ -159,6 +159,19 @@ def test_inside_out_mesh_file_gets_outward_normals(tmp_path):
     assert_closed_outward(mesh)
 
 
+def test_mesh_file_with_inconsistent_winding_is_rewound_outward(tmp_path):
+    # trimesh's fix_winding walks the face graph with networkx (a requirement for this path).
+    box = trimesh.creation.box(extents=(1, 2, 3))
+    faces = box.faces.copy()
+    faces[[0, 5]] = faces[[0, 5]][:, ::-1]
+    mixed = trimesh.Trimesh(box.vertices, faces, process=False)
+    assert mixed.is_watertight and not mixed.is_winding_consistent
+    mixed.export(tmp_path / "mixed.stl")
+    mesh = build_body(BodySpec("mesh", file=tmp_path / "mixed.stl"))
+    assert_closed_outward(mesh)
+    assert math.isclose(mesh.volume, 6.0)
+
+
 def test_open_mesh_file_is_refused_naming_the_file(tmp_path):
     box = trimesh.creation.box(extents=(1, 1, 1))
     open_box = trimesh.Trimesh(box.vertices, box.faces[:-2], process=False)
