@@ -1,7 +1,9 @@
 """Fixtures for the app's tests: the server as a subprocess, one headless chromium per module.
 
-Browser tests are marked ``browser`` and run by default. A missing chromium or playwright is
-a failure that says what to install (never a skip: a skipped suite hides a broken install).
+Browser tests are marked ``browser`` and run by default. chromium is found as
+:func:`tests.chromium.find_chromium` says (``$K8_CHROMIUM``, else Debian's ``/usr/bin/chromium``,
+else ``chromium``/``chromium-browser`` on the PATH). A missing chromium or playwright is a failure
+that says what to install (never a skip: a skipped suite hides a broken install).
 """
 
 from __future__ import annotations
@@ -18,15 +20,16 @@ from typing import Any
 
 import pytest
 
+from tests.chromium import ENV_VAR, ChromiumNotFound, find_chromium
+
 ROOT = Path(__file__).resolve().parent.parent
 SCREENSHOTS = ROOT / "tests" / "screenshots"
-CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update",
                  "--disable-sync"]
 VIEWPORT = {"width": 1280, "height": 860}
-INSTALL_HINT = ("install the browser test tools: `apt-get install -y chromium` and "
-                "`pip install -r requirements-dev.txt`")
+INSTALL_HINT = ("install the browser test tools: `pip install -r requirements-dev.txt` and "
+                f"Debian's chromium (`apt-get install -y chromium`), or set {ENV_VAR}")
 
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
@@ -58,8 +61,10 @@ def wait_for_http(url: str, proc: subprocess.Popen, timeout: float = 60.0) -> No
     raise RuntimeError(f"app.py did not answer on {url} within {timeout} s")
 
 
-def start_app(*extra: str, log_dir: Path | None = None) -> tuple[subprocess.Popen, str]:
-    """``python app.py --port <free>`` as a subprocess; returns it and its URL once it answers.
+def start_app(*extra: str, log_dir: Path | None = None, loopback: str = "127.0.0.1"
+              ) -> tuple[subprocess.Popen, str]:
+    """``python app.py --port <free>`` as a subprocess; returns it and its URL on ``loopback``
+    (``127.0.0.1`` or ``[::1]``) once it answers there.
 
     Its output goes to files (``proc.log_paths``), not pipes that could fill up and block it.
     """
@@ -75,7 +80,7 @@ def start_app(*extra: str, log_dir: Path | None = None) -> tuple[subprocess.Pope
             env={**os.environ, "PYTHONUNBUFFERED": "1", "K8_TIMING": "1"},
         )
     proc.log_paths = (out_path, err_path)  # type: ignore[attr-defined]
-    url = f"http://127.0.0.1:{port}/"
+    url = f"http://{loopback}:{port}/"
     try:
         wait_for_http(url, proc)
     except BaseException:
@@ -122,13 +127,16 @@ def browser() -> Iterator[Any]:
         from playwright.sync_api import sync_playwright
     except ImportError as exc:
         pytest.fail(f"playwright is not installed ({exc}); {INSTALL_HINT}", pytrace=False)
-    if not Path(CHROMIUM).exists():
-        pytest.fail(f"chromium not found at {CHROMIUM}; {INSTALL_HINT}", pytrace=False)
+    try:
+        chromium = find_chromium()
+    except ChromiumNotFound as exc:
+        pytest.fail(str(exc), pytrace=False)
     with sync_playwright() as pw:
         try:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
         except Exception as exc:  # noqa: BLE001 - report what to install
-            pytest.fail(f"cannot launch chromium: {exc}; {INSTALL_HINT}", pytrace=False)
+            pytest.fail(f"cannot launch chromium at {chromium}: {exc}; {INSTALL_HINT}",
+                        pytrace=False)
         try:
             yield browser
         finally:
