@@ -16,6 +16,8 @@ then open the printed URL. Every browser tab is its own session (its own data an
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import logging
 import os
 import signal
@@ -35,7 +37,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         description="Serve the chapter-8 rigid-body kinematics tool in the browser.",
     )
     parser.add_argument("--host", default="127.0.0.1",
-                        help="interface to listen on (default: 127.0.0.1; 0.0.0.0 for all)")
+                        help="address to listen on (default: 127.0.0.1, this machine only; "
+                             "0.0.0.0 for every IPv4 interface (a class), :: for every IPv6 one)")
     parser.add_argument("--port", type=int, default=8080, help="TCP port (default: 8080)")
     parser.add_argument("--preset", default=None, metavar="ID",
                         help="preset a new browser tab opens on (default: the first one), "
@@ -63,6 +66,9 @@ def _port_free(host: str, port: int) -> bool:
 def main(argv: list[str] | None = None) -> int:
     """Run the server until interrupted. Returns the process exit status."""
     args = parse_args(argv)
+    if not args.host.strip():
+        return _fail("--host is empty: give an address, e.g. 127.0.0.1 (this machine) or "
+                     "0.0.0.0 (every IPv4 interface)")
     if not 0 < args.port < 65536:
         return _fail(f"--port must be between 1 and 65535, got {args.port}")
 
@@ -94,7 +100,10 @@ def main(argv: list[str] | None = None) -> int:
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
-        server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
+        # viser prints its own URL box even with verbose=False, and for 0.0.0.0 it says
+        # "localhost": the banner below says where the server can really be opened.
+        with contextlib.redirect_stdout(io.StringIO()):
+            server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
     except OSError as exc:
         return _fail(f"cannot listen on {args.host}:{args.port}: {exc}")
     if server.get_port() != args.port:
@@ -124,9 +133,9 @@ def main(argv: list[str] | None = None) -> int:
                       f"{session.timing.median_ms():.2f} ms, max {samples[-1] * 1e3:.2f} ms "
                       "(gizmo event -> scene flushed, server side)", file=sys.stderr, flush=True)
 
-    shown_host = "localhost" if args.host in ("0.0.0.0", "127.0.0.1", "::") else args.host
-    print(f"Chapter 8 tool: open http://{shown_host}:{args.port} in a browser "
-          "(Ctrl+C to stop)", flush=True)
+    from scenes.netaddr import banner, reach
+
+    print("\n".join(banner(reach(args.host, args.port))), flush=True)
 
     try:
         while not stop.wait(1.0):
