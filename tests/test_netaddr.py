@@ -10,6 +10,7 @@ import shutil
 import socket
 import struct
 import subprocess
+import time
 
 import pytest
 
@@ -187,7 +188,11 @@ def test_app_on_every_interface_prints_the_network_addresses_and_the_warning(
     proc, url = start_app("--host", host, loopback=loopback)  # answers on loopback: it serves
     try:
         port = int(url.rstrip("/").rsplit(":", 1)[1])
-        out = proc.log_paths[0].read_text()
+        # The banner follows the server's start: wait for its last line.
+        deadline = time.monotonic() + 30
+        while WARNING not in (out := proc.log_paths[0].read_text()):
+            assert proc.poll() is None and time.monotonic() < deadline, out
+            time.sleep(0.1)
     finally:
         stop_app(proc)
     assert "Traceback" not in app_stderr(proc)
