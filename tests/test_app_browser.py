@@ -16,10 +16,10 @@ import pytest
 
 from kinematics import analyze
 from scenes.bodies import build_body
-from scenes.panel import field_label, preset_option
+from scenes.drawing import camera_pose, fit_scales, view_direction
 from scenes.presets import load_presets
-from scenes.session import state_from_preset
-from scenes.view import camera_pose, fit_scales, view_direction
+from scenes.results_html import field_label, preset_option
+from scenes.state import state_from_preset
 
 pytestmark = pytest.mark.browser
 
@@ -266,7 +266,7 @@ def test_dragging_a_handle_changes_omega(open_page: Any, screenshot_dir: Any,
     """A real mouse drag on the translation gizmo at the tip of ṗ1 (its z-axis arrow).
 
     The handle's screen position is computed with the camera the app sets for the preset
-    (``scenes.view.camera_pose``) and viser's 75° field of view.
+    (``scenes.drawing.camera_pose``) and viser's 75° field of view.
     """
     pid = "example-8.2.1c"
     page = open_page()

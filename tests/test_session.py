@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 import viser
 
-from scenes.panel import Units, about_html, errors_html, field_label, results_html
 from scenes.presets import load_presets
-from scenes.session import FieldError, Session, State, VectorEntry, parse_vector
+from scenes.results_html import Units, about_html, errors_html, field_label, results_html
+from scenes.session import Session
+from scenes.state import FieldError, Results, State, VectorEntry, compute, parse_vector
 
 PRESETS = load_presets()
 ROOT = Path(__file__).resolve().parent.parent
@@ -127,7 +128,8 @@ def test_preset_loads_with_results(server: viser.ViserServer) -> None:
         assert a.velocity.compatible
         assert np.allclose(a.omega, [1, -1, 1])
         assert s.wait_exact()
-        assert [int(x) for x in s.exact["omega"]] == [1, -1, 1]
+        assert s.exact is not None and s.exact.omega is not None
+        assert [int(x) for x in s.exact.omega] == [1, -1, 1]
         html = s.panel.results.content
         assert 'aria-label="(1, −1, 1)"' in html
         assert "Velocities compatible" in html
@@ -302,13 +304,11 @@ def test_preset_text_is_escaped() -> None:
 def test_user_text_is_escaped_in_errors() -> None:
     state = State("x", ["<b>P1</b>"], {"velocities": [VectorEntry("", np.zeros(3), None)]})
     err = FieldError("bad <script>", "<script>alert(1)</script>", 0)
-    html = errors_html({("velocities", 0): err}, state)
+    html = errors_html({("velocities", 0): err}, state.labels)
     assert "<script>" not in html and "&lt;script&gt;" in html and "<b>P1" not in html
 
 
 def test_results_escape_labels(server: viser.ViserServer) -> None:
-    from scenes.session import Results, compute
-
     state = State("x", ["<i>A</i>", "B", "C"], {
         "points": [VectorEntry("", np.array(p, float), None)
                    for p in ([0, 0, 0], [0, 1, 0], [0, 1, 1])],

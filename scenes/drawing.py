@@ -1,0 +1,158 @@
+"""Drawing geometry of a preset's scene: arrow scales, the camera's pose, dashes, grid steps.
+
+Pure functions of the data (no viser, no kinematics): how long an arrow of a unit velocity is
+drawn, where the camera looks from, which of the body's edges are drawn. :mod:`scenes.view`
+puts the results into scene nodes; the browser tests use :func:`fit_scales`,
+:func:`view_direction` and :func:`camera_pose` to find the handles on screen.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from scenes.state import State
+
+ARROW_FRACTION = 0.45
+"""The longest input vector is drawn this fraction of the body size long."""
+
+
+def dashes(a: np.ndarray, b: np.ndarray, count: int = 9, duty: float = 0.55) -> np.ndarray:
+    """``count`` dashes from ``a`` to ``b`` as (count, 2, 3) segments (drawing geometry)."""
+    t0 = np.arange(count) / count
+    t1 = t0 + duty / count
+    a = np.asarray(a, float)
+    d = np.asarray(b, float) - a
+    return np.stack([a + t0[:, None] * d, a + t1[:, None] * d], axis=1)
+
+
+def segment(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The one segment from ``a`` to ``b`` as a (1, 2, 3) array."""
+    return np.array([[a, b]], dtype=float)
+
+
+@dataclass
+class Scales:
+    """Drawing scales fitted to one preset's body and data (fixed until the preset reloads,
+    so that dragging an arrow tip maps back to the same velocity)."""
+
+    size: float
+    """Body size: bounding-box diagonal of the body and the points."""
+    center: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    vector: float
+    """Drawn length per unit velocity (or moment)."""
+    acceleration: float
+    angular: float
+    """Drawn length per unit ω (and per unit force for a wrench)."""
+    angular_acc: float
+
+
+def fit_scales(state: State, mesh: trimesh.Trimesh | None) -> Scales:
+    """Arrow scales and the scene box for ``state`` (drawing geometry only)."""
+    pts = state.points()
+    cloud = pts if mesh is None else np.vstack([pts, np.asarray(mesh.vertices)])
+    low, high = cloud.min(axis=0), cloud.max(axis=0)
+    size = float(np.linalg.norm(high - low)) or 1.0
+    center = 0.5 * (low + high)
+    radius = float(np.sqrt(np.mean(np.sum((pts - pts.mean(axis=0)) ** 2, axis=1)))) or size / 3
+
+    def per_unit(kind: str, fallback: float) -> float:
+        arr = state.array(kind)
+        if arr is None:
+            return fallback
+        longest = float(np.max(np.linalg.norm(arr, axis=1)))
+        return ARROW_FRACTION * size / longest if longest > 0 else fallback
+
+    main = "moments" if state.wrench else "velocities"
+    vector = per_unit(main, ARROW_FRACTION * size)
+    acceleration = per_unit("accelerations", vector)
+    return Scales(size, center, low, high, vector, acceleration, vector * radius,
+                  acceleration * radius)
+
+
+CAMERA_DISTANCE = 1.6
+"""The camera sits this many body sizes from what it looks at."""
+CAMERA_SHIFT = 0.22
+"""The camera looks this many body sizes to the right of the body's centre, so that the
+body sits left of the floating control panel."""
+DEFAULT_VIEW = np.array([1.25, -1.9, 1.0]) / np.linalg.norm([1.25, -1.9, 1.0])
+
+
+def _candidate_views() -> np.ndarray:
+    views = []
+    for elevation in (25.0, 40.0, 55.0):
+        for azimuth in range(0, 360, 30):
+            el, az = np.radians(elevation), np.radians(azimuth)
+            views.append((np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)))
+    return np.array(views)
+
+
+def view_direction(points: np.ndarray, omega: np.ndarray | None,
+                   omega_dot: np.ndarray | None = None) -> np.ndarray:
+    """A viewing direction (from the target to the eye, z up) that shows the data well.
+
+    Layout only: it prefers views where ω (hence the ISA) is seen across rather than end-on,
+    where the points' plane is seen face-on rather than edge-on, and the usual front-right view.
+    """
+    views = _candidate_views()
+    score = 0.5 * (views @ DEFAULT_VIEW)
+    # Oblique to the frame's axes, so that boxes look solid rather than flat.
+    azimuth = np.arctan2(views[:, 1], views[:, 0])
+    score += 0.45 * np.abs(np.sin(2 * azimuth))
+    centered = np.asarray(points, float) - np.mean(points, axis=0)
+    if len(centered) >= 3:
+        _, sing, vt = np.linalg.svd(centered)
+        if sing[1] > 1e-9 * max(sing[0], 1e-300):
+            score += 0.8 * np.minimum(np.abs(views @ vt[2]), 0.55)  # within ~57° is enough
+    for vec, weight in ((omega, 1.2), (omega_dot, 0.6)):
+        if vec is None:
+            continue
+        w = np.asarray(vec, float)
+        size = float(np.linalg.norm(w))
+        if size > 0:
+            across = np.linalg.norm(np.cross(views, w / size), axis=1)
+            score += weight * np.minimum(across, 0.9)  # at least ~64° from the line of sight
+    return views[int(np.argmax(score))]
+
+
+def camera_pose(sc: Scales, direction: np.ndarray = DEFAULT_VIEW
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """(eye, look_at) of the camera for a preset (z up); tests use it to find the handles."""
+    direction = np.asarray(direction, float)
+    right = np.cross(-direction, np.array([0.0, 0.0, 1.0]))
+    right /= np.linalg.norm(right)
+    target = sc.center + CAMERA_SHIFT * sc.size * right
+    eye = target + CAMERA_DISTANCE * sc.size * direction
+    return eye, target
+
+
+def nice_step(x: float) -> float:
+    """1, 2 or 5 times a power of ten, near ``x`` (grid spacing)."""
+    if x <= 0:
+        return 1.0
+    exp = np.floor(np.log10(x))
+    base = x / 10**exp
+    nice = 1.0 if base < 1.5 else 2.0 if base < 3.5 else 5.0
+    return float(nice * 10**exp)
+
+
+def feature_edges(mesh: trimesh.Trimesh, angle_deg: float = 20.0) -> np.ndarray:
+    """Edges of the body where faces meet at an angle (the cube's edges, not its diagonals)."""
+    try:
+        adjacency = mesh.face_adjacency
+        angles = mesh.face_adjacency_angles
+        sharp = mesh.face_adjacency_edges[angles > np.radians(angle_deg)]
+    except Exception:  # noqa: BLE001 - odd meshes: no edges drawn
+        return np.zeros((0, 2, 3))
+    if len(adjacency) == 0:
+        return np.zeros((0, 2, 3))
+    if len(sharp) > 600:  # a smooth ball: no feature edges worth drawing
+        return np.zeros((0, 2, 3))
+    return np.asarray(mesh.vertices)[sharp].astype(np.float32)

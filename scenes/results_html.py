@@ -1,0 +1,519 @@
+"""The panel's HTML: results, the preset's text, field errors (pure functions, no viser).
+
+Everything here is a function of plain data — :class:`~scenes.state.Results`,
+:class:`~scenes.state.ExactForms`, a :class:`~scenes.presets.Preset` — returning a string, so
+it is tested without a browser. It does no kinematics: it shows what the
+:class:`~kinematics.results.Analysis` (or the wrench analysis) says, and the exact forms when
+every input is exact, with MathML for the vectors. The panel puts the strings into
+``add_html`` blocks, which inject raw HTML into the page: every piece of text that comes from
+a preset file or from the user goes through :func:`html.escape` (see :func:`esc`).
+
+The results are built as named blocks (:func:`results_blocks`: the velocity verdict, the ω
+table, the screw axis, the notes, …) so that an update can send only the blocks whose text
+changed; :func:`results_html` joins them into the one block shown today.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from kinematics import Analysis, Compatibility, Note, NoteCode, TraceForm, WrenchAnalysis
+from kinematics.exact import exact_text, format_float, mathml, mathml_vector, vector_text
+
+if TYPE_CHECKING:
+    from kinematics.bodyset import MinSpeedSet
+    from scenes.presets import Preset
+    from scenes.state import ExactForms, FieldError, FieldKey, Results, State
+
+Block = tuple[str, str]
+"""A named piece of the results HTML: (key, html)."""
+
+KIND_TITLES = {
+    "example": "Example",
+    "exercise": "Exercise",
+    "demo": "Demo",
+}
+FIELD_SYMBOLS = {
+    "points": ("p", "position"),
+    "velocities": ("ṗ", "velocity"),
+    "accelerations": ("p̈", "acceleration"),
+    "moments": ("n", "moment"),
+}
+MATH_FONTS = ("'STIX Two Math', 'Cambria Math', 'Latin Modern Math', "
+              "'DejaVu Math TeX Gyre', math")
+
+
+def _swatch(rgb: str) -> str:
+    return f'<span class="swatch" style="background:{rgb}" aria-hidden="true"></span>'
+
+
+LEGEND_HTML = (
+    '<details class="k8-legend"><summary>What the scene shows</summary><ul>'
+    f"<li>{_swatch('#0072B2')}<b>thick dark-blue arrows</b>: the velocities ṗᵢ (moments nᵢ "
+    "for a wrench); drag the handle at a tip to change it</li>"
+    f"<li>{_swatch('#56B4E9')}<b>thin light-blue arrows</b>: the accelerations p̈ᵢ; the "
+    "light-blue arrow at C is ω̇</li>"
+    f"<li>{_swatch('#E69F00')}<b>orange arrow at C</b>: ω; <b>solid orange line</b>: the "
+    "instantaneous screw axis (ISA) with its direction arrow; P₀′ its point nearest O</li>"
+    f"<li>{_swatch('#009E73')}<b>green</b>: the velocity pω of the axis points, and the "
+    "body's points of minimum speed (a thick segment, or a ball at one point)</li>"
+    f"<li>{_swatch('#D55E00')}<b>✖ dashed line between two points</b>: their velocities "
+    "disagree (different components along the line); their arrows turn vermillion</li>"
+    f"<li>{_swatch('#CC79A7')}<b>dashed line, labelled “best rigid fit (least "
+    "squares)”</b>: ω and the ISA when the data are not rigid</li>"
+    "</ul></details>")
+
+
+def esc(text: object) -> str:
+    """HTML-escape anything that is not our own markup (preset text, user text, messages)."""
+    return html.escape(str(text), quote=True)
+
+
+def preset_option(preset: Preset) -> str:
+    """The dropdown text of a preset: "Example 8.2.1 (c) — Cube: the compatible motion"."""
+    return f"{KIND_TITLES.get(preset.kind, preset.kind.title())} {preset.number} — {preset.title}"
+
+
+def field_label(kind: str, label: str) -> str:
+    """"ṗ1" for P1; "ṗ C0 (contact)" for any other label (not "ṗ(C0 (contact))")."""
+    symbol = FIELD_SYMBOLS[kind][0]
+    if label.startswith("P") and label[1:].isdigit():
+        return f"{symbol}{label[1:]}"
+    return f"{symbol} {label}"
+
+
+# ----------------------------------------------------------------------------- HTML pieces
+
+
+def _math(fragment: str, plain: str) -> str:
+    """A MathML fragment wrapped in <math>, with the plain text as its accessible label."""
+    return (f'<math display="inline" aria-label="{esc(plain)}" '
+            f'style="font-family: {MATH_FONTS}">{fragment}</math>')
+
+
+def _mn(x: float) -> str:
+    text = format_float(float(x))
+    if text.startswith(("−", "-")):
+        return f"<mo>−</mo><mn>{esc(text[1:])}</mn>"
+    return f"<mn>{esc(text)}</mn>"
+
+
+ROUND_OFF = 1e-12
+"""Display only: a component below this fraction of its vector's largest is shown as 0
+(round-off such as 2.5×10⁻¹⁶ next to components of order 1)."""
+
+
+def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> list[float]:
+    """``scale``: the problem's own size of this quantity (e.g. the points' spread for a
+    length), so that a vector that is round-off as a whole (P₀′ ≈ 10⁻¹⁷ on a unit cube)
+    shows as 0 too."""
+    arr = [float(x) for x in values]
+    big = max((abs(x) for x in arr if np.isfinite(x)), default=0.0)
+    big = max(big, float(scale) if np.isfinite(scale) else 0.0)
+    return [0.0 if abs(x) <= ROUND_OFF * big else x for x in arr]
+
+
+def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
+    """MathML row vector "(1, −1, 1)" of floats, with its plain text."""
+    values = _display_values(values, scale)
+    inner = "<mo>,</mo>".join(f"<mrow>{_mn(x)}</mrow>" for x in values)
+    plain = "(" + ", ".join(format_float(float(x)) for x in values) + ")"
+    return _math(f"<mrow><mo>(</mo>{inner}<mo>)</mo></mrow>", plain)
+
+
+def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
+    flat = _display_values(np.asarray(rows, float).ravel(), scale)
+    rows = np.asarray(flat).reshape(np.shape(rows))
+    body = "".join("<mtr>" + "".join(f"<mtd>{_mn(x)}</mtd>" for x in row) + "</mtr>"
+                   for row in rows)
+    plain = "; ".join(", ".join(format_float(float(x)) for x in row) for row in rows)
+    return _math(f'<mrow><mo>[</mo><mtable>{body}</mtable><mo>]</mo></mrow>', plain)
+
+
+def exact_vector(exprs: Sequence[Any]) -> str:
+    return _math(mathml_vector(list(exprs)), vector_text(list(exprs)))
+
+
+def exact_scalar(expr: Any) -> str:
+    return _math(mathml(expr), exact_text(expr))
+
+
+def number(x: float, scale: float = 0.0) -> str:
+    """A float; 0 when it is round-off next to the problem's ``scale`` of that quantity."""
+    return esc(format_float(_display_values([x], scale)[0]))
+
+
+def _unit(text: str) -> str:
+    return f' <span class="unit">{esc(text)}</span>' if text else ""
+
+
+def _residual(x: float) -> str:
+    return esc(f"{x:.2e}".replace("-", "−"))
+
+
+def _verdict(ok: bool, title: str, detail: str = "") -> str:
+    cls, icon = ("ok", "✔") if ok else ("bad", "✖")
+    return (f'<div class="verdict {cls}" role="status"><span class="icon" aria-hidden="true">'
+            f'{icon}</span> <b>{title}</b>{detail}</div>')
+
+
+def _warn(text: str) -> str:
+    return (f'<div class="verdict warn" role="status"><span class="icon" aria-hidden="true">⚠'
+            f'</span> {text}</div>')
+
+
+def _row(name: str, value: str, note: str = "") -> str:
+    note_html = f'<div class="note">{note}</div>' if note else ""
+    return f"<tr><th>{name}</th><td>{value}{note_html}</td></tr>"
+
+
+class Units:
+    """Units from the preset (Exercise 8.13 is in mm and mm/s: ω in rad/s, lengths in mm)."""
+
+    def __init__(self, preset: Preset | None) -> None:
+        units = dict(getattr(preset, "units", {}) or {})
+        self.length = units.get("length", "")
+        self.velocity = units.get("velocity", "")
+        self.acceleration = units.get("acceleration", "")
+        time = ""
+        if "/" in self.velocity:
+            time = self.velocity.split("/", 1)[1].strip()
+        self.omega = units.get("angular_velocity", f"rad/{time}" if time else "")
+        self.omega_dot = units.get("angular_acceleration", f"rad/{time}²" if time else "")
+        self.force = units.get("force", "")
+        self.moment = units.get("moment", "")
+
+
+class Magnitudes:
+    """The problem's own size of each kind of quantity, from its data (display only: a
+    value below :data:`ROUND_OFF` of it is round-off and is shown as 0)."""
+
+    def __init__(self, state: State) -> None:
+        def largest(kind: str) -> float:
+            arr = state.array(kind)
+            if arr is None or len(arr) == 0:
+                return 0.0
+            norms = np.linalg.norm(np.asarray(arr, float), axis=1)
+            norms = norms[np.isfinite(norms)]
+            return float(norms.max()) if len(norms) else 0.0
+
+        pts = state.array("points")
+        spread = 0.0
+        if pts is not None and len(pts):
+            pts = np.asarray(pts, float)
+            spread = float(np.max(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
+            spread = max(spread, float(np.max(np.abs(pts))))
+        self.length = spread
+        self.speed = largest("velocities")
+        self.acceleration = largest("accelerations")
+        self.moment = largest("moments")
+        per_length = (lambda x: x / spread) if spread > 0 else (lambda x: 0.0)
+        self.omega = per_length(self.speed)
+        self.omega_dot = per_length(self.acceleration)
+        self.force = per_length(self.moment)
+
+
+def _trace_cell(tf: TraceForm, value: np.ndarray | None, exact: Any, unit: str,
+                scale: float = 0.0) -> str:
+    """The trace-form cell: its value, or why it has none (n ≠ 3, D singular)."""
+    if not tf.applicable:
+        return esc(tf.reason or "needs exactly 3 points")
+    if tf.singular:
+        return f'<span class="singular">singular: {esc(tf.reason or "D is singular")}</span>'
+    if value is None:
+        return "—"
+    return vector_html(value, exact, scale) + unit
+
+
+def _field(form: Mapping[str, Any] | None, name: str) -> Any:
+    """One exact quantity of the screw axis or the wrench (None when there is none)."""
+    return None if form is None else form.get(name)
+
+
+def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None,
+                scale: float = 0.0) -> str:
+    """Exact MathML when available (with the floats as a note), else the floats."""
+    if values is None:
+        return "—"
+    if exact is not None:
+        try:
+            shown = exact_vector(exact)
+            approx = [float(e) for e in exact]  # the exact value's decimals, not round-off
+            plain = "(" + ", ".join(format_float(x) for x in _display_values(approx)) + ")"
+            if vector_text(list(exact)) == plain:
+                return shown  # integers: the decimals would say the same
+            return shown + f' <span class="approx">≈ {float_vector(approx)}</span>'
+        except Exception:  # noqa: BLE001 - display of an odd expression: fall back to floats
+            pass
+    return float_vector(values, scale)
+
+
+def scalar_html(value: float | None, exact: Any = None, scale: float = 0.0) -> str:
+    if value is None:
+        return "—"
+    if exact is not None:
+        try:
+            approx = float(exact)
+            if exact_text(exact) == format_float(approx):
+                return exact_scalar(exact)
+            return exact_scalar(exact) + f' <span class="approx">≈ {number(approx)}</span>'
+        except Exception:  # noqa: BLE001
+            pass
+    return number(value, scale)
+
+
+def compatibility_html(comp: Compatibility | None, what: str, symbol: str) -> str:
+    """Verdict, the failing conditions in plain words, the residual."""
+    if comp is None:
+        return ""
+    res = (f' <span class="residual">residual {_residual(comp.residual)} '
+           f'(tolerance {esc(f"{comp.tolerance:g}")})</span>')
+    if comp.compatible:
+        return _verdict(True, f"{what} compatible", f" — {symbol} = O holds.{res}")
+    items = "".join(f"<li>{esc(m)}</li>" for m in comp.messages)
+    detail = f" — {symbol} ≠ O.{res}"
+    if items:
+        detail += f'<ul class="pairs">{items}</ul>'
+    return _verdict(False, f"{what} incompatible", detail)
+
+
+def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | None,
+                  exact_pending: bool) -> list[Block]:
+    """The results for point velocities (and accelerations), as named blocks."""
+    mag = Magnitudes(state)
+    out: list[Block] = [("velocity", compatibility_html(a.velocity, "Velocities", "PᵀṖ + ṖᵀP"))]
+    # The flags below say in words what the analysis warns about; those warnings are not
+    # repeated under "Notes".
+    flagged: set[NoteCode] = set()
+
+    def warning_about(*codes: NoteCode) -> str | None:
+        note = a.note(*codes)
+        if note is None:
+            return None
+        flagged.add(note.code)
+        return note.text
+
+    if a.collinear:
+        said = warning_about(NoteCode.COLLINEAR, NoteCode.COINCIDENT)
+        out.append(("collinear", _warn("<b>ω not determined:</b> " + esc(
+            said or "the points are collinear: J is singular, ω is not determined."))))
+    tf = a.trace_form
+    if tf.applicable and tf.singular and not a.collinear:
+        flagged.add(NoteCode.TRACE_SINGULAR)
+        out.append(("trace_singular", _warn(
+            f"<b>Trace form singular:</b> {esc(tf.reason or 'D is singular')}")))
+    if a.omega_zero:
+        said = warning_about(NoteCode.TRANSLATION, NoteCode.AT_REST, NoteCode.FIT_TRANSLATION)
+        out.append(("omega_zero", _warn("<b>ω = 0:</b> " + esc(
+            said or "a pure translation (or rest): there is no screw axis."))))
+
+    fit = bool(a.omega_is_fit)
+    # The robust form's exact value is exact whatever the data (a least-squares fit when
+    # they are incompatible); the trace form agrees with it only for compatible data.
+    ex_omega = exact.omega if exact is not None else None
+    ex_omega_trace = None if fit else ex_omega
+    rows: list[str] = []
+    omega_unit = _unit(units.omega)
+    rows.append(_row("ω, robust form<br><small>½Jω = vect(ṖPᵀ) (8.20)</small>",
+                     (vector_html(a.omega, ex_omega, mag.omega) + omega_unit) if a.omega is not None
+                     else "not determined (collinear points)"))
+    trace_note = ""
+    if fit and tf.applicable and not tf.singular and tf.omega is not None:
+        trace_note = ("the trace form applied to non-rigid data: it differs from the best "
+                      "rigid fit above")
+    rows.append(_row("ω, trace form<br><small>Dω = vect(Ṗ) (8.9)</small>",
+                     _trace_cell(tf, tf.omega, ex_omega_trace, omega_unit, mag.omega),
+                     trace_note))
+
+    if a.accelerations is not None:
+        ex_wd = exact.omega_dot if exact is not None else None
+        acc_ok = a.acceleration is not None and a.acceleration.compatible and not fit
+        ex_wd_trace = ex_wd if acc_ok else None
+        wd_unit = _unit(units.omega_dot)
+        rows.append(_row("ω̇, robust form<br><small>(8.33)</small>",
+                         (vector_html(a.omega_dot, ex_wd, mag.omega_dot) + wd_unit)
+                         if a.omega_dot is not None else "not determined"))
+        rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>",
+                         _trace_cell(tf, tf.omega_dot, ex_wd_trace, wd_unit, mag.omega_dot)))
+    fit_badge = (' <span class="fit-badge">best rigid fit (least squares)</span>' if fit
+                 else "")
+    out.append(("omega", f'<h4>Angular velocity{fit_badge}</h4>'
+                         f'<table class="results">{"".join(rows)}</table>'))
+
+    axis = a.screw_axis
+    if axis is not None:
+        screw = exact.screw if exact is not None else None
+        rows = [
+            _row("direction e = ω/‖ω‖", vector_html(axis.direction,
+                                                      _field(screw, "direction"))),
+            _row("point P₀′ nearest O", vector_html(axis.point, _field(screw, "point"),
+                                                    mag.length)
+                 + _unit(units.length)),
+            _row("pitch p = ω·ċ/‖ω‖²", scalar_html(axis.pitch, _field(screw, "pitch"),
+                                                    mag.length)
+                 + _unit(units.length)),
+            _row("minimum speed |p|‖ω‖", scalar_html(axis.min_speed,
+                                                      _field(screw, "min_speed"),
+                                                      mag.speed)
+                 + _unit(units.velocity)),
+            _row("velocity of the axis points pω",
+                 vector_html(axis.axis_velocity, _field(screw, "axis_velocity"),
+                             mag.speed)
+                 + _unit(units.velocity)),
+        ]
+        out.append(("screw", f'<h4>Instantaneous screw axis{fit_badge}</h4>'
+                             f'<table class="results">{"".join(rows)}</table>'))
+        out.append(("min_speed", min_speed_html(a.min_speed_set, units, mag.length)))
+
+    out.append(("acceleration", compatibility_html(a.acceleration, "Accelerations",
+                                                   "P̈ᵀP + 2ṖᵀṖ + PᵀP̈")))
+    out.append(("spherical", compatibility_html(a.spherical, "Fixed-point (spherical) motion",
+                                                "QᵀQ̇ + Q̇ᵀQ")))
+    out.append(("notes", _notes_html([w for w in a.warnings if w.code not in flagged])))
+    out.append(("pending", _PENDING if exact_pending else ""))
+    out.append(("conditions", conditions_html(
+        a.velocity, "PᵀṖ + ṖᵀP, scaled (every entry must vanish)")))
+    return [block for block in out if block[1]]
+
+
+_PENDING = '<p class="pending">computing the exact forms…</p>'
+
+
+def _notes_html(notes: Sequence[Note]) -> str:
+    if not notes:
+        return ""
+    items = "".join(f"<li>⚠ {esc(w.text)}</li>" for w in notes)
+    return f'<h4>Notes</h4><ul class="warnings">{items}</ul>'
+
+
+def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0) -> str:
+    if ms is None:
+        return ""
+    pts = np.asarray(ms.points, float)
+    unit = _unit(units.length)
+    if ms.kind == "segment_on_axis":
+        text = (f"the piece of the ISA inside the body, from {float_vector(pts[0], length)} to "
+                f"{float_vector(pts[1], length)}{unit}")
+    elif ms.kind == "segment_near_axis":
+        text = (f"the body edge/face segment nearest the ISA, from "
+                f"{float_vector(pts[0], length)} to {float_vector(pts[1], length)}{unit}, "
+                f"at distance {number(ms.distance, length)}{unit}")
+    else:
+        text = (f"the single body point {float_vector(pts[0], length)}{unit}, at distance "
+                f"{number(ms.distance, length)}{unit} from the ISA")
+    return f'<p class="minset"><b>Points of minimum speed:</b> {text}</p>'
+
+
+def conditions_html(comp: Compatibility | None, title: str) -> str:
+    if comp is None:
+        return ""
+    m = np.asarray(comp.conditions, float)
+    if m.ndim != 2 or m.shape[0] > 6:
+        return ""
+    return (f'<details class="conditions"><summary>{esc(title)}</summary>'
+            f'{float_matrix(m, 1.0)}</details>')  # dimensionless (scaled by the data)
+
+
+def wrench_blocks(w: WrenchAnalysis, state: State, units: Units, exact: ExactForms | None,
+                  exact_pending: bool) -> list[Block]:
+    """The results for moments (force and line of action), as named blocks."""
+    mag = Magnitudes(state)
+    fit = not w.compatible
+    ex = None if fit or exact is None else exact.wrench
+    fit_badge = (' <span class="fit-badge">best fit (least squares)</span>' if fit else "")
+    rows = [
+        _row("force f, robust form<br><small>½Jf = −vect(MPᵀ)</small>",
+             (vector_html(w.force, _field(ex, "force"), mag.force) + _unit(units.force))
+             if w.force is not None else "not determined (collinear points)"),
+        _row("force f, trace form<br><small>Df = −vect(M) (Exr 8.10)</small>",
+             _trace_cell(w.force_trace, w.force_trace.omega, _field(ex, "force"),
+                         _unit(units.force), mag.force)),
+    ]
+    if w.line_point is not None:
+        rows.append(_row("line of action: point nearest O",
+                         vector_html(w.line_point, _field(ex, "line_point"), mag.length)
+                         + _unit(units.length)))
+        rows.append(_row("line of action: direction",
+                         vector_html(w.line_direction, _field(ex, "line_direction"))))
+    if w.min_moment is not None:
+        rows.append(_row("minimum moment (on the line)",
+                         vector_html(w.min_moment, _field(ex, "min_moment"), mag.moment)
+                         + _unit(units.moment)))
+    out: list[Block] = [
+        ("moments", compatibility_html(w.compatibility, "Moments", "MᵀP + PᵀM")),
+        ("wrench", f'<h4>Wrench{fit_badge}</h4><table class="results">{"".join(rows)}</table>'),
+        ("notes", _notes_html(w.warnings)),
+        ("pending", _PENDING if exact_pending else ""),
+    ]
+    return [block for block in out if block[1]]
+
+
+def results_blocks(results: Results, units: Units, exact: ExactForms | None = None,
+                   exact_pending: bool = False) -> list[Block]:
+    """The results as named blocks, in the order shown (pure: testable without a browser)."""
+    if results.wrench is not None:
+        return wrench_blocks(results.wrench, results.state, units, exact, exact_pending)
+    if results.analysis is not None:
+        return motion_blocks(results.analysis, results.state, units, exact, exact_pending)
+    return [("error", _warn("<b>Cannot analyse these data:</b> "
+                            + esc(results.error or "no result")))]
+
+
+def results_html(results: Results, units: Units, exact: ExactForms | None = None,
+                 exact_pending: bool = False) -> str:
+    """The whole results block: :func:`results_blocks` joined."""
+    body = "".join(text for _, text in results_blocks(results, units, exact, exact_pending))
+    return f'<div class="k8-results">{body}</div>'
+
+
+def about_html(preset: Preset) -> str:
+    """Title, summary and questions of a preset (all of it escaped: it comes from a file)."""
+    parts = "".join(
+        f'<li><b>({esc(p.label)})</b> {esc(p.question)}'
+        + (f'<details class="solution"><summary>Worked solution</summary>'
+           f'<p>{esc(p.explanation.strip())}</p></details>'
+           if getattr(p, "explanation", None) else "")
+        + "</li>" for p in preset.parts)
+    units = getattr(preset, "units", {}) or {}
+    unit_note = ""
+    if units:
+        unit_note = ('<p class="units">Units: '
+                     + esc(", ".join(f"{k.replace('_', ' ')} {v}" for k, v in units.items()))
+                     + "</p>")
+    recon = ""
+    if getattr(preset, "reconstructed", None):
+        recon = ('<details class="recon"><summary>⚠ Reconstructed data (not printed in the '
+                 f'book)</summary>{esc(preset.reconstructed)}</details>')
+    return (f'<div class="k8-about"><h3 class="title">{esc(preset_option(preset))}</h3>'
+            f'<p class="summary">{esc(preset.summary.strip())}</p>'
+            f'<ol class="parts">{parts}</ol>{unit_note}{recon}</div>')
+
+
+def errors_html(errors: Mapping[FieldKey, FieldError], labels: Sequence[str]) -> str:
+    """One line per bad entry: which field, what is wrong, pointing at the character.
+
+    ``labels`` are the points' names (``state.labels``)."""
+    if not errors:
+        return ""
+    lines = []
+    for (kind, i), err in sorted(errors.items()):
+        name = field_label(kind, labels[i])
+        text = err.text
+        if err.position is not None and 0 <= err.position <= len(text):
+            pos = err.position
+            bad = esc(text[pos]) if pos < len(text) else "&nbsp;"
+            shown = (esc(text[:pos]) + f'<mark class="bad-char">{bad}</mark>'
+                     + esc(text[pos + 1:]))
+            where = f" at character {pos + 1}"
+        else:
+            shown = esc(text)
+            where = ""
+        lines.append(f'<div class="field-error" role="alert">⚠ <b>{esc(name)}</b>: '
+                     f'{esc(err.reason)}{where}: <code>{shown}</code> — the last good value '
+                     f"is still used.</div>")
+    return "".join(lines)
+

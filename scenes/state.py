@@ -1,0 +1,293 @@
+"""One session's problem as plain data, and the calls into the kinematics core.
+
+The data types every part of a session shares (no viser here, nothing of the scene or the
+panel): :class:`State` (the problem: points, velocities, accelerations or moments, each with
+the text of its field and its exact form), :class:`Results` (what :func:`compute` made of a
+state), :class:`ExactForms` (what :func:`compute_exact` made of it with sympy), and
+:class:`Frame` (everything one render shows). :mod:`scenes.session` builds them,
+:mod:`scenes.view` and :mod:`scenes.panel` read them; this module imports neither.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
+from kinematics.errors import KinematicsError
+from kinematics.exact import format_float
+
+# The vector-field parser: this one import line is what changes when the parser moves into
+# kinematics (``parse_vector_text`` raising ``ExpressionError``, same attributes).
+from scenes.fields import FieldError, parse_vector
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from scenes.presets import Preset
+
+__all__ = ["KINDS", "ExactForms", "FieldError", "FieldKey", "Frame", "Results", "State",
+           "VectorEntry", "compute", "compute_exact", "exact_key", "format_vector",
+           "parse_vector", "state_from_preset"]
+
+log = logging.getLogger(__name__)
+
+KINDS = ("points", "velocities", "accelerations", "moments")
+"""The vector fields a preset may carry, one vector per point."""
+
+FieldKey = tuple[str, int]
+"""A data field: (kind, point index), e.g. ("velocities", 0) for ṗ1."""
+
+
+def format_vector(values: np.ndarray) -> str:
+    """Text for a vector that has no exact form (after a drag): ``"0.7071, 0, -0.5"``."""
+    return ", ".join(format_float(float(x)).replace("−", "-") for x in values)
+
+
+# ----------------------------------------------------------------------------- state
+
+
+@dataclass
+class VectorEntry:
+    """One vector of the data: the text in its field, its floats, its exact form if any."""
+
+    text: str
+    values: np.ndarray
+    exact: tuple[Any, ...] | None
+
+
+@dataclass
+class State:
+    """The problem as plain data (no viser, no results)."""
+
+    preset_id: str
+    labels: list[str]
+    vectors: dict[str, list[VectorEntry]]
+    """Kinds present in this preset (see :data:`KINDS`), one entry per point."""
+    fixed_point: np.ndarray | None = None
+    wrench: bool = False
+
+    @property
+    def n(self) -> int:
+        return len(self.labels)
+
+    def array(self, kind: str) -> np.ndarray | None:
+        if kind not in self.vectors:
+            return None
+        return np.array([e.values for e in self.vectors[kind]], dtype=float)
+
+    def points(self) -> np.ndarray:
+        """The points (every state has them), n×3."""
+        return np.array([e.values for e in self.vectors["points"]], dtype=float)
+
+    def exact(self, kind: str) -> list[tuple[Any, ...]] | None:
+        """The exact vectors of ``kind``, or None if any of them is not exact (or absent)."""
+        entries = self.vectors.get(kind)
+        if entries is None:
+            return None
+        exact = [e.exact for e in entries]
+        if any(e is None for e in exact):
+            return None
+        return [e for e in exact if e is not None]
+
+    def copy(self) -> State:
+        return State(
+            self.preset_id,
+            list(self.labels),
+            {k: [VectorEntry(e.text, e.values.copy(), e.exact) for e in v]
+             for k, v in self.vectors.items()},
+            None if self.fixed_point is None else self.fixed_point.copy(),
+            self.wrench,
+        )
+
+    def with_entry(self, key: FieldKey, entry: VectorEntry) -> State:
+        """A copy of this state with one vector replaced (states are never changed in place:
+        a render in progress keeps the state it started with)."""
+        new = self.copy()
+        kind, index = key
+        new.vectors[kind][index] = entry
+        return new
+
+
+def _preset_vectors(preset: Preset, kind: str) -> list[VectorEntry] | None:
+    """The preset's vectors of ``kind`` as entries (text as written in the preset file)."""
+    values = getattr(preset, kind, None)
+    if values is None:
+        return None
+    values = np.asarray(values, dtype=float)
+    written = getattr(preset, f"{kind}_text", None)
+    entries = []
+    for i, row in enumerate(values):
+        text = None
+        if written is not None and i < len(written) and written[i] is not None:
+            w = written[i]
+            text = w if isinstance(w, str) else ", ".join(str(x).strip() for x in w)
+        if text is None:
+            text = format_vector(row)
+        try:
+            parsed, exact = parse_vector(text, f"{kind}[{i}]")
+            # The preset file is the authority on the values; keep its floats.
+            if not np.allclose(parsed, row, rtol=1e-9, atol=1e-12):
+                exact = None
+                text = format_vector(row)
+        except FieldError:
+            exact = None
+            text = format_vector(row)
+        entries.append(VectorEntry(text, row.copy(), exact))
+    return entries
+
+
+def state_from_preset(preset: Preset) -> State:
+    """The initial state of ``preset``: its data, with the exact strings as written."""
+    vectors: dict[str, list[VectorEntry]] = {}
+    for kind in KINDS:
+        entries = _preset_vectors(preset, kind)
+        if entries is not None:
+            vectors[kind] = entries
+    n = len(vectors["points"])
+    labels = list(getattr(preset, "labels", None) or [f"P{k + 1}" for k in range(n)])
+    fixed = getattr(preset, "fixed_point", None)
+    return State(
+        preset_id=preset.id,
+        labels=labels,
+        vectors=vectors,
+        fixed_point=None if fixed is None else np.asarray(fixed, dtype=float),
+        wrench="moments" in vectors and "velocities" not in vectors,
+    )
+
+
+# ----------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class Results:
+    """What one recompute produced: the analysis (or the wrench analysis) of a state.
+
+    Exactly one of ``analysis``, ``wrench`` and ``error`` is set.
+    """
+
+    state: State
+    analysis: Analysis | None = None
+    wrench: WrenchAnalysis | None = None
+    error: str | None = None
+    """A message when the core refused the data (e.g. an InputError)."""
+
+
+def compute(state: State, body: trimesh.Trimesh | None) -> Results:
+    """Run the kinematics core on ``state`` (floats; the only place the app calls it)."""
+    try:
+        if state.wrench:
+            return Results(state, wrench=analyze_wrench(
+                state.points(), state.array("moments"), labels=state.labels))
+        return Results(state, analysis=analyze(
+            state.points(),
+            state.array("velocities"),
+            state.array("accelerations"),
+            body=body,
+            fixed_point=state.fixed_point,
+            labels=state.labels,
+        ))
+    except KinematicsError as exc:
+        return Results(state, error=str(exc))
+
+
+# ----------------------------------------------------------------------------- exact forms
+
+
+@dataclass(frozen=True)
+class ExactForms:
+    """Exact (sympy) results of a state whose every input is exact; ``None`` where there is
+    no exact form (collinear points, ω = 0, a timeout in :mod:`kinematics.symbolic`)."""
+
+    omega: tuple[Any, ...] | None = None
+    omega_dot: tuple[Any, ...] | None = None
+    screw: Mapping[str, Any] | None = None
+    """``point``, ``direction``, ``pitch``, ``min_speed``, ``axis_velocity`` (vectors as tuples)."""
+    wrench: Mapping[str, Any] | None = None
+    """``force``, ``line_point``, ``line_direction``, ``min_moment``, ``pitch``."""
+
+
+def _exact_kinds(state: State) -> tuple[str, ...]:
+    return ("points", "moments") if state.wrench else ("points", "velocities", "accelerations")
+
+
+def exact_key(state: State) -> tuple[Any, ...] | None:
+    """The exact inputs of ``state`` as a hashable key (for a cache shared by all sessions),
+    or None when an input is inexact: then there is nothing exact to compute."""
+    parts: list[Any] = [state.wrench]
+    for kind in _exact_kinds(state):
+        if kind not in state.vectors:
+            parts.append(None)
+            continue
+        ex = state.exact(kind)
+        if ex is None:
+            return None
+        parts.append(tuple(tuple(str(c) for c in v) for v in ex))
+    return tuple(parts)
+
+
+def _plain(form: Mapping[str, Any] | None) -> Mapping[str, Any] | None:
+    """sympy matrices in a dict of exact results → tuples of their entries."""
+    if form is None:
+        return None
+    return {k: (tuple(x) if hasattr(x, "shape") else x) for k, x in form.items()}
+
+
+def _vector(m: Any) -> tuple[Any, ...] | None:
+    return None if m is None else tuple(m)
+
+
+def compute_exact(state: State) -> ExactForms | None:
+    """Exact ω, ω̇ and screw axis (or the wrench) of ``state``; None if an input is inexact.
+
+    Calls :mod:`kinematics.symbolic` (slow: up to its time budget per quantity). A failure
+    there is logged and gives empty :class:`ExactForms` (the floats stay on screen).
+    """
+    if exact_key(state) is None:
+        return None
+    from kinematics import symbolic
+
+    p = state.exact("points")
+    try:
+        if state.wrench:
+            return ExactForms(wrench=_plain(symbolic.exact_wrench(p, state.exact("moments"))))
+        v = state.exact("velocities")
+        omega = symbolic.exact_omega(p, v)
+        if omega is None:
+            return ExactForms()
+        screw = _plain(symbolic.exact_screw(p, v, omega))
+        a = state.exact("accelerations")
+        omega_dot = symbolic.exact_omega_dot(p, v, a, omega) if a is not None else None
+        return ExactForms(_vector(omega), _vector(omega_dot), screw)
+    except Exception:  # noqa: BLE001 - sympy may raise anything; floats remain correct
+        log.exception("exact computation failed for preset %s", state.preset_id)
+        return ExactForms()
+
+
+# ----------------------------------------------------------------------------- one render
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Everything one render shows, as plain data: ``View.update(frame)`` and
+    ``Panel.update(frame)`` draw it and change only what differs from what is shown."""
+
+    results: Results
+    exact: ExactForms | None = None
+    exact_pending: bool = False
+    """Exact forms are being computed for these data (the panel says so)."""
+    errors: Mapping[FieldKey, FieldError] = field(default_factory=dict)
+    """Fields whose text was refused; the data keep their last good value."""
+    drag_mode: str = "velocities"
+    show_accelerations: bool = False
+    dragging: int | None = None
+    """The handle the student holds: the browser owns its pose, the view leaves it alone."""
+
+    @property
+    def state(self) -> State:
+        return self.results.state
+
