@@ -36,6 +36,10 @@ RING_STEPS = 4
 STEP_PX = 16.0
 """A label moves out by this much per ring step when every nearer spot is taken."""
 OFF_SCREEN_COST = 1e6
+TOUCH_PX = 1e-6
+"""Boxes that meet within this much do not overlap: a label on the first ring touches its
+anchor's keep-out square by construction, and rounding must not decide whether it may sit
+there."""
 
 
 def label_size(text: str, scale: float = 1.0) -> tuple[float, float]:
@@ -154,7 +158,7 @@ def _overlap(box: Box, others: Sequence[Box]) -> float:
     for o in others:
         w = min(box[2], o[2]) - max(box[0], o[0])
         h = min(box[3], o[3]) - max(box[1], o[1])
-        if w > 0 and h > 0:
+        if w > TOUCH_PX and h > TOUCH_PX:
             total += w * h
     return total
 
