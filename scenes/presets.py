@@ -72,7 +72,6 @@ VERDICT_ANSWERS = ("compatible", "incompatible", "trace_singular")
 VECTOR_ANSWERS = ("omega", "omega_dot", "velocity", "force", "min_moment")
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
-DATA_VECTORS = ("points", "velocities", "accelerations", "moments")
 OF_VALUES = ("velocities", "accelerations", "moments")
 
 _TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "body",

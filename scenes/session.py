@@ -36,7 +36,6 @@ from scenes import exact_jobs
 from scenes.bodies import build_body
 from scenes.panel import Panel, PanelCallbacks
 from scenes.state import (
-    KINDS,
     ExactForms,
     FieldError,
     FieldKey,
@@ -292,5 +291,3 @@ class Session:
             time.sleep(0.01)
         return False
 
-
-__all__ = ["DRAG_POINTS", "KINDS", "Session", "Timing"]

@@ -1,6 +1,5 @@
 """A session without a browser: a real viser server (port 0), a stand-in for the client
-handle, and the session's own handlers called directly. Plus the panel's HTML helpers and
-the command line of app.py.
+handle, and the session's own handlers called directly. Plus the command line of app.py.
 """
 
 from __future__ import annotations
@@ -19,9 +18,9 @@ import pytest
 import viser
 
 from scenes.presets import load_presets
-from scenes.results_html import Units, about_html, errors_html, field_label, results_html
+from scenes.results_html import field_label
 from scenes.session import Session
-from scenes.state import FieldError, Results, State, VectorEntry, compute, parse_vector
+from scenes.state import FieldError, parse_vector
 
 PRESETS = load_presets()
 ROOT = Path(__file__).resolve().parent.parent
@@ -270,11 +269,6 @@ def test_trace_singularity_and_collinear_flags(server: viser.ViserServer) -> Non
         assert "⚠ points collinear" in s.view.verdict.text
 
 
-def test_units_of_exercise_8_13() -> None:
-    units = Units(PRESETS["exercise-8.13"])
-    assert (units.length, units.velocity, units.omega) == ("mm", "mm/s", "rad/s")
-
-
 def test_drag_events_are_timed_for_the_benchmark(server: viser.ViserServer) -> None:
     """Every drag update records its event → flushed-update time (tests/bench/bench_session.py
     prints the figures; no speed is asserted here)."""
@@ -286,39 +280,6 @@ def test_drag_events_are_timed_for_the_benchmark(server: viser.ViserServer) -> N
         fire_gizmo(s, 0, tip, "end")
         samples = list(s.timing.samples)
     assert len(samples) >= 20 and all(t > 0 for t in samples)
-
-
-# ----------------------------------------------------------------------------- HTML
-
-
-def test_preset_text_is_escaped() -> None:
-    evil = "<img src=x onerror=alert(1)>"
-    preset = SimpleNamespace(
-        id="x", kind="demo", number="1", title=evil, summary=evil, units={"length": evil},
-        reconstructed=evil,
-        parts=(SimpleNamespace(label=evil, question=evil),))
-    html = about_html(preset)
-    assert "<img" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
-
-
-def test_user_text_is_escaped_in_errors() -> None:
-    state = State("x", ["<b>P1</b>"], {"velocities": [VectorEntry("", np.zeros(3), None)]})
-    err = FieldError("bad <script>", "<script>alert(1)</script>", 0)
-    html = errors_html({("velocities", 0): err}, state.labels)
-    assert "<script>" not in html and "&lt;script&gt;" in html and "<b>P1" not in html
-
-
-def test_results_escape_labels(server: viser.ViserServer) -> None:
-    state = State("x", ["<i>A</i>", "B", "C"], {
-        "points": [VectorEntry("", np.array(p, float), None)
-                   for p in ([0, 0, 0], [0, 1, 0], [0, 1, 1])],
-        "velocities": [VectorEntry("", np.array(v, float), None)
-                       for v in ([1, 1, 0], [1, 0, 1], [-1, 0, 1])],
-    })
-    results = compute(state, None)
-    assert isinstance(results, Results) and not results.analysis.velocity.compatible
-    html = results_html(results, Units(None))
-    assert "<i>A</i>" not in html and "&lt;i&gt;A&lt;/i&gt;" in html
 
 
 # ----------------------------------------------------------------------------- app.py
@@ -379,19 +340,3 @@ def test_app_serves_and_stops(tmp_path: Any) -> None:
         _, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
     assert "Traceback" not in err
-
-
-def test_worked_solutions_are_shown_folded_and_escaped() -> None:
-    preset = PRESETS["example-8.3.1"]
-    html = about_html(preset)
-    assert html.count('<details class="solution">') == len(preset.parts)
-    assert "Worked solution" in html
-    from types import SimpleNamespace
-
-    evil = SimpleNamespace(**{**{k: getattr(preset, k) for k in ("kind", "number", "title",
-                                                                "summary", "units")},
-                              "reconstructed": None,
-                              "parts": (SimpleNamespace(
-                                  label="a", question="q",
-                                  explanation="<img src=x onerror=alert(1)>"),)})
-    assert "<img" not in about_html(evil)

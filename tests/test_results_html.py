@@ -1,0 +1,152 @@
+"""The panel's HTML (scenes.results_html), rendered from plain data without a browser: what the
+results say for the book's examples, the named blocks an update can send one by one, and the
+escaping of every text that comes from a preset file or from the user.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from scenes.presets import load_presets
+from scenes.results_html import (
+    Units,
+    about_html,
+    errors_html,
+    results_blocks,
+    results_html,
+)
+from scenes.state import (
+    FieldError,
+    Results,
+    State,
+    VectorEntry,
+    compute,
+    compute_exact,
+    state_from_preset,
+)
+
+PRESETS = load_presets()
+
+
+def rendered(preset_id: str, *, exact: bool = False, pending: bool = False
+             ) -> tuple[list[tuple[str, str]], str]:
+    state = state_from_preset(PRESETS[preset_id])
+    results = compute(state, None)
+    forms = compute_exact(state) if exact else None
+    units = Units(PRESETS[preset_id])
+    return results_blocks(results, units, forms, pending), results_html(results, units, forms,
+                                                                         pending)
+
+
+# ----------------------------------------------------------------------------- blocks
+
+
+def test_results_html_is_its_blocks_in_order() -> None:
+    for preset_id in PRESETS:
+        blocks, html = rendered(preset_id)
+        keys = [key for key, _ in blocks]
+        assert len(keys) == len(set(keys)), (preset_id, keys)  # a key names one block
+        assert all(text for _, text in blocks), preset_id  # empty blocks are left out
+        assert html == '<div class="k8-results">' + "".join(t for _, t in blocks) + "</div>"
+
+
+def test_blocks_of_a_motion_and_of_a_wrench() -> None:
+    blocks, _ = rendered("example-8.3.1")
+    keys = [key for key, _ in blocks]
+    assert keys[:3] == ["velocity", "omega", "screw"]
+    assert "acceleration" in keys and keys[-1] == "conditions"
+    wrench, _ = rendered("exercise-8.11")
+    assert [key for key, _ in wrench][:2] == ["moments", "wrench"]
+    collinear, _ = rendered("demo-8.3-collinear")
+    assert dict(collinear)["collinear"].startswith('<div class="verdict warn"')
+    assert "screw" not in dict(collinear)  # no axis when ω is not determined
+
+
+def test_a_drag_changes_only_the_blocks_whose_values_changed() -> None:
+    """The seam for sending only what changed: blocks are keyed, so two renders can be
+    compared block by block."""
+    state = state_from_preset(PRESETS["example-8.3.1"])
+    units = Units(PRESETS["example-8.3.1"])
+    before = dict(results_blocks(compute(state, None), units))
+    # Example 8.3.1's points lie in the plane z = 0: a change of p̈1 along z leaves every
+    # (p̈i − p̈j)·(pi − pj) alone, so the accelerations stay compatible and only ω̇ changes;
+    # ω and the screw axis do not depend on accelerations at all.
+    acc = state.vectors["accelerations"][0]
+    moved = state.with_entry(("accelerations", 0), VectorEntry(
+        "moved", acc.values + np.array([0.0, 0.0, 1e-3]), None))
+    after = dict(results_blocks(compute(moved, None), units))
+    changed = {k for k in before.keys() | after.keys() if before.get(k) != after.get(k)}
+    assert changed == {"omega"}  # the block of the ω and ω̇ rows
+
+
+def test_exact_forms_and_the_pending_note() -> None:
+    blocks, html = rendered("example-8.3.1", exact=True)
+    assert 'aria-label="½(−1, √2, 0)"' in dict(blocks)["omega"]  # Example 8.3.1: ω exact
+    assert "pending" not in dict(blocks)
+    pending, _ = rendered("example-8.3.1", pending=True)
+    assert dict(pending)["pending"] == '<p class="pending">computing the exact forms…</p>'
+
+
+def test_a_refused_state_renders_the_core_s_message() -> None:
+    state = state_from_preset(PRESETS["example-8.2.1c"])
+    results = Results(state, error="points[1]: expected 3 components, got 2")
+    blocks = results_blocks(results, Units(None))
+    assert [key for key, _ in blocks] == ["error"]
+    assert "Cannot analyse these data:" in blocks[0][1]
+    assert "points[1]: expected 3 components, got 2" in blocks[0][1]
+
+
+# ----------------------------------------------------------------------------- escaping
+
+
+def test_preset_text_is_escaped() -> None:
+    evil = "<img src=x onerror=alert(1)>"
+    preset = SimpleNamespace(
+        id="x", kind="demo", number="1", title=evil, summary=evil, units={"length": evil},
+        reconstructed=evil,
+        parts=(SimpleNamespace(label=evil, question=evil),))
+    html = about_html(preset)
+    assert "<img" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
+
+
+def test_user_text_is_escaped_in_errors() -> None:
+    state = State("x", ["<b>P1</b>"], {"velocities": [VectorEntry("", np.zeros(3), None)]})
+    err = FieldError("bad <script>", "<script>alert(1)</script>", 0)
+    html = errors_html({("velocities", 0): err}, state.labels)
+    assert "<script>" not in html and "&lt;script&gt;" in html and "<b>P1" not in html
+
+
+def test_results_escape_labels() -> None:
+    state = State("x", ["<i>A</i>", "B", "C"], {
+        "points": [VectorEntry("", np.array(p, float), None)
+                   for p in ([0, 0, 0], [0, 1, 0], [0, 1, 1])],
+        "velocities": [VectorEntry("", np.array(v, float), None)
+                       for v in ([1, 1, 0], [1, 0, 1], [-1, 0, 1])],
+    })
+    results = compute(state, None)
+    assert isinstance(results, Results) and not results.analysis.velocity.compatible
+    html = results_html(results, Units(None))
+    assert "<i>A</i>" not in html and "&lt;i&gt;A&lt;/i&gt;" in html
+
+
+def test_units_of_exercise_8_13() -> None:
+    units = Units(PRESETS["exercise-8.13"])
+    assert (units.length, units.velocity, units.omega) == ("mm", "mm/s", "rad/s")
+
+
+def test_worked_solutions_are_shown_folded_and_escaped() -> None:
+    preset = PRESETS["example-8.3.1"]
+    html = about_html(preset)
+    assert html.count('<details class="solution">') == len(preset.parts)
+    assert "Worked solution" in html
+    from types import SimpleNamespace
+
+    evil = SimpleNamespace(**{**{k: getattr(preset, k) for k in ("kind", "number", "title",
+                                                                "summary", "units")},
+                              "reconstructed": None,
+                              "parts": (SimpleNamespace(
+                                  label="a", question="q",
+                                  explanation="<img src=x onerror=alert(1)>"),)})
+    assert "<img" not in about_html(evil)
