@@ -1,4 +1,4 @@
-"""Drawing geometry of a preset's scene: arrow scales, the camera's pose, dashes, grid steps.
+"""Drawing geometry of a preset's scene: colours, arrow scales, the camera's pose, dashes.
 
 Pure functions of the data (no viser, no kinematics): how long an arrow of a unit velocity is
 drawn, where the camera looks from, which of the body's edges are drawn. :mod:`scenes.view`
@@ -9,7 +9,7 @@ puts the results into scene nodes; the browser tests use :func:`fit_scales`,
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
@@ -17,6 +17,49 @@ if TYPE_CHECKING:
     import trimesh
 
     from scenes.state import State
+
+Color = tuple[int, int, int]
+
+# Okabe–Ito palette.
+BLUE = (0, 114, 178)          # velocities, moments
+ORANGE = (230, 159, 0)        # ω, the ISA, the force and its line of action
+VERMILLION = (213, 94, 0)     # disagreement (incompatible pairs)
+GREEN = (0, 158, 115)         # minimum-speed set / minimum moment
+SKY = (86, 180, 233)          # accelerations, ω̇
+PURPLE = (204, 121, 167)      # best rigid fit (least squares) style
+GREY = (64, 64, 64)           # points
+BODY = (150, 170, 190)
+
+ARROW_BASE = {
+    BLUE: (0, 92, 145),
+    SKY: (60, 150, 205),
+    ORANGE: (215, 140, 0),
+    VERMILLION: (213, 94, 0),
+    GREEN: (0, 128, 94),
+    PURPLE: (185, 95, 148),
+}
+"""Arrows are lit in the browser and look paler than their base colour: these base colours
+make them read as the palette colour (the warning colour stays at full strength)."""
+
+
+def shade(color: Color) -> Color:
+    """The base colour an arrow of palette colour ``color`` is given (see ARROW_BASE)."""
+    return ARROW_BASE.get(color, color)
+
+
+class ArrowStyle(TypedDict):
+    """The dimensions viser's ``add_arrows`` takes (world units)."""
+
+    shaft_radius: float
+    head_radius: float
+    head_length: float
+
+
+def arrow_style(size: float, shaft: float, head: float, length: float) -> ArrowStyle:
+    """Arrow dimensions as fractions of the body ``size``."""
+    return ArrowStyle(shaft_radius=shaft * size, head_radius=head * size,
+                      head_length=length * size)
+
 
 ARROW_FRACTION = 0.45
 """The longest input vector is drawn this fraction of the body size long."""

@@ -15,19 +15,31 @@ scene also has a label. The student's drags go out through the ``on_gizmo`` call
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, Literal, TypedDict, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 
 from scenes.drawing import (
+    BLUE,
+    BODY,
     DEFAULT_VIEW,
+    GREEN,
+    GREY,
+    ORANGE,
+    PURPLE,
+    SKY,
+    VERMILLION,
+    ArrowStyle,
+    Color,
     Scales,
+    arrow_style,
     camera_pose,
     dashes,
     feature_edges,
     fit_scales,
     nice_step,
     segment,
+    shade,
     view_direction,
 )
 from scenes.labels import (
@@ -48,30 +60,8 @@ if TYPE_CHECKING:
     from kinematics import Analysis, WrenchAnalysis
     from scenes.state import Frame, Results, State
 
-Color = tuple[int, int, int]
 Anchor = Literal["top-left", "top-right", "center-center", "bottom-left", "bottom-center",
                  "bottom-right"]
-
-# Okabe–Ito palette.
-BLUE = (0, 114, 178)          # velocities, moments
-ORANGE = (230, 159, 0)        # ω, the ISA, the force and its line of action
-VERMILLION = (213, 94, 0)     # disagreement (incompatible pairs)
-GREEN = (0, 158, 115)         # minimum-speed set / minimum moment
-SKY = (86, 180, 233)          # accelerations, ω̇
-PURPLE = (204, 121, 167)      # best rigid fit (least squares) style
-GREY = (64, 64, 64)           # points
-BODY = (150, 170, 190)
-
-ARROW_BASE = {
-    BLUE: (0, 92, 145),
-    SKY: (60, 150, 205),
-    ORANGE: (215, 140, 0),
-    VERMILLION: (213, 94, 0),
-    GREEN: (0, 128, 94),
-    PURPLE: (185, 95, 148),
-}
-"""Arrows are lit in the browser and look paler than their base colour: these base colours
-make them read as the palette colour (the warning colour stays at full strength)."""
 
 VIEWPORT = Viewport()
 """The screen the labels are laid out for."""
@@ -81,22 +71,6 @@ GizmoCallback = Callable[[int, np.ndarray, str], None]
 "end"), called from viser's thread pool for the student's drags only."""
 
 H = TypeVar("H", bound="viser.SceneNodeHandle")
-
-
-def shade(color: Color) -> Color:
-    return ARROW_BASE.get(color, color)
-
-
-class ArrowStyle(TypedDict):
-    shaft_radius: float
-    head_radius: float
-    head_length: float
-
-
-def _style(size: float, shaft: float, head: float, length: float) -> ArrowStyle:
-    """Arrow dimensions as fractions of the body ``size``."""
-    return ArrowStyle(shaft_radius=shaft * size, head_radius=head * size,
-                      head_length=length * size)
 
 
 class View:
@@ -172,9 +146,9 @@ class View:
         root = f"/preset{self._generation}"
         sc = self.scales = fit_scales(state, mesh)
         L = sc.size
-        arrow = _style(L, 0.008, 0.022, 0.06)
+        arrow = arrow_style(L, 0.008, 0.022, 0.06)
         # Accelerations: thinner arrows, so that they differ from velocities by shape too.
-        thin = _style(L, 0.0045, 0.016, 0.05)
+        thin = arrow_style(L, 0.0045, 0.016, 0.05)
 
         # Ground grid just under everything; world frame sized to the body.
         self.grid.position = (0.0, 0.0, float(min(0.0, sc.low[2])) - 0.002 * L)
@@ -228,7 +202,7 @@ class View:
                 self.pairs[(i, j)] = (line, label)
 
         # ω (or f) at C, ω̇ at C.
-        big = _style(L, 0.013, 0.032, 0.08)
+        big = arrow_style(L, 0.013, 0.032, 0.08)
         self.omega_arrow = self._arrows(f"{root}/omega", ORANGE, big)
         self.omega_label = self._label(f"{root}/omega_label", "ω", scale=1.1)
         self.omega_dot_arrow = self._arrows(f"{root}/omega_dot", SKY, big, visible=False)
