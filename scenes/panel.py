@@ -220,6 +220,7 @@ class Panel:
                     set_value(handle, text)
                     self._field_text[key] = text
             set_value(self.show_acc, frame.show_accelerations)
+            # One block for now; results_blocks() gives the keyed pieces to send one by one.
             self.results.content = results_html(frame.results, self.units, frame.exact,
                                                 frame.exact_pending)
         self.show_field_errors(frame.errors, state.labels)

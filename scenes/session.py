@@ -18,6 +18,12 @@ mutable; one student's drag never touches another tab's scene.
 
 Exact results (sympy) are computed off the lock (:mod:`scenes.exact_jobs`), only when every
 input is exact, on preset load and on typed edits — never per drag event.
+
+Seams for a per-session worker: the input handlers only turn an event into a new
+:class:`~scenes.state.State` (``State.with_entry``) and call :meth:`Session._recompute`;
+``compute`` → :meth:`Session.frame` → :meth:`Session._render` is the whole output side. A
+worker that keeps only the latest pending input per session would run that tail; the
+``Frame`` it renders is a value, so it can be compared with the last one sent.
 """
 
 from __future__ import annotations

@@ -449,6 +449,7 @@ class View:
             headline = Headline(self._size(self.verdict), tuple(content), tuple(corners),
                                 _vec3(sc.center))
 
+        # The inputs are frozen values: equal inputs give the same layout (it can be skipped).
         layout = layout_labels([label for _, label in movable], self.projection, VIEWPORT,
                                fixed=fixed, headline=headline)
         if layout.headline is not None:
