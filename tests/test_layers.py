@@ -18,6 +18,7 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+import networkx as nx
 import pytest
 
 import kinematics
@@ -89,63 +90,20 @@ def _graph() -> dict[str, set[str]]:
     return graph
 
 
-def _knots(graph: dict[str, set[str]]) -> list[set[str]]:
-    """The strongly connected components of more than one module (Tarjan's algorithm):
-    each module of one is on an import cycle with the others."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    components: list[set[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in sorted(graph[v]):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = set()
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                component.add(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                components.append(component)
-
-    for v in sorted(graph):
-        if v not in index:
-            visit(v)
-    return components
+def _digraph(graph: dict[str, set[str]]) -> nx.DiGraph:
+    return nx.DiGraph([(a, b) for a, targets in graph.items() for b in targets])
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """One shortest cycle (``[a, b, …, a]``) through each knot of ``graph``."""
-    return [_loop(graph, knot) for knot in _knots(graph)]
-
-
-def _loop(graph: dict[str, set[str]], component: set[str]) -> list[str]:
-    """A shortest cycle through the first module of ``component`` (breadth-first)."""
-    start = min(component)
-    paths = {start: [start]}
-    frontier = [start]
-    while frontier:
-        following = []
-        for v in frontier:
-            for w in sorted(graph[v] & component):
-                if w == start:
-                    return [*paths[v], start]
-                if w not in paths:
-                    paths[w] = [*paths[v], w]
-                    following.append(w)
-        frontier = following
-    raise AssertionError(f"no cycle through {start} in {sorted(component)}")
+    """One cycle (``[a, b, …, a]``) through each knot (strongly connected set of more than
+    one module) of ``graph``."""
+    g = _digraph(graph)
+    loops = []
+    for knot in nx.strongly_connected_components(g):
+        if len(knot) > 1:
+            cycle = nx.find_cycle(g.subgraph(knot), source=min(knot))
+            loops.append([edge[0] for edge in cycle] + [cycle[-1][1]])
+    return sorted(loops)
 
 
 # ------------------------------------------------------------------------------ the tests
@@ -204,8 +162,43 @@ def test_the_cycle_finder_finds_a_loop_and_only_a_loop() -> None:
 
 
 def test_project_modules_import_each_other_one_way_only() -> None:
+    loops = _cycles(_graph())
+    assert loops == [], "import cycles:\n" + "\n".join(" → ".join(loop) for loop in loops)
+
+
+# ------------------------------------------------------------------------------ scenes
+
+SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.results_html",
+               "scenes.exact_jobs", "scenes.presets", "scenes.bodies", "scenes.netaddr",
+               "scenes.cli")
+"""The app's modules that must work without viser (plain data, layout, HTML, the data files,
+the command line)."""
+
+
+def test_nothing_but_the_app_imports_the_session() -> None:
+    users = sorted(m for m, deps in _graph().items() if "scenes.session" in deps)
+    assert users == ["app"], users
+
+
+def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     graph = _graph()
-    knots = _knots(graph)
-    report = [f"{' → '.join(_loop(graph, knot))}   (on cycles together: "
-              f"{', '.join(sorted(knot))})" for knot in knots]
-    assert knots == [], "import cycles:\n" + "\n".join(report)
+    scenes = {m: {d for d in deps if d.startswith("scenes.")} for m, deps in graph.items()}
+    assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels"}
+    assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets"}
+    assert scenes["scenes.state"] <= {"scenes.presets"}, scenes["scenes.state"]
+    assert scenes["scenes.results_html"] <= {"scenes.state", "scenes.presets"}
+    assert scenes["scenes.labels"] == set()
+
+
+def test_data_layout_and_html_modules_load_no_viser() -> None:
+    for module in SCENES_PURE:
+        found = [n for n, _ in _imported_names(module, PROJECT[module])
+                 if n.partition(".")[0] == "viser"]
+        assert found == [], (module, found)
+    script = ("import json, sys\n" + "".join(f"import {m}\n" for m in SCENES_PURE)
+              + "print(json.dumps(sorted(m for m in sys.modules if m.partition('.')[0] == "
+                "'viser' or m == 'scenes.session')))\n")
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout) == []
