@@ -195,6 +195,12 @@ def _short(n: int) -> str:
     return str(n) if digits <= 12 else f"{'-' if n < 0 else ''}about 10^{digits - 1}"
 
 
+def _tiny_is_zero(expr: sympy.Expr) -> bool:
+    """Whether ``expr``, whose float is below the zero tolerance, is exactly zero (``sin(pi)``,
+    ``(1 + sqrt(2))^2 - 3 - 2*sqrt(2)``) rather than merely tiny (``sin(1e-99)``)."""
+    return bool(expr.equals(0))
+
+
 class _Parser:
     """Precedence-climbing parser that builds sympy objects directly (see module docstring)."""
 
@@ -241,13 +247,20 @@ class _Parser:
         if expr.is_Rational:
             return bool(expr == 0)
         value = float_of(expr)
-        return abs(value) < _ZERO_TOLERANCE  # False for nan: the final check decides
+        if not abs(value) < _ZERO_TOLERANCE:  # False for nan: the final check decides
+            return False
+        return _tiny_is_zero(expr)
 
     def _is_negative(self, node: _Node) -> bool:
         expr = node.expr
         if expr.is_Rational:
             return bool(expr < 0)
-        return float_of(expr) < -_ZERO_TOLERANCE
+        value = float_of(expr)
+        if abs(value) >= _ZERO_TOLERANCE or value != value:
+            return value < 0
+        # Too small for a float to tell its sign (−sin(1e-99)): ask sympy, whose evalf keeps
+        # relative precision however small the value.
+        return not _tiny_is_zero(expr) and bool(expr.evalf(30).is_negative)
 
     # ------------------------------------------------------------------ grammar
     def parse(self) -> _Node:

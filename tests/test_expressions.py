@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 import sympy
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from kinematics.errors import ExpressionError, InputError
@@ -415,7 +415,27 @@ def _formulas() -> st.SearchStrategy:
     return st.recursive(_ATOMS, extend, max_leaves=12)
 
 
+@pytest.mark.parametrize("text, value", [
+    ("sqrt(sin(1e-99))", 10**-49.5),
+    ("(sin(1e-99))^(1/2)", 10**-49.5),
+    ("1/sin(1e-99)", 1e99),
+    ("sqrt(sin(pi))", 0.0),
+    ("((1+sqrt(2))^2-3-2*sqrt(2))^(1/2)", 0.0),
+])
+def test_values_too_small_for_a_float_keep_their_sign_and_are_not_taken_for_zero(
+        text: str, value: float) -> None:
+    assert float(parse_expression(text)) == pytest.approx(value, rel=1e-12)
+
+
+@pytest.mark.parametrize("text", ["sqrt(-sin(1e-99))", "(-sin(1e-99))^(1/2)",
+                                  "1/((1+sqrt(2))^2-3-2*sqrt(2))"])
+def test_tiny_negative_roots_and_exact_zero_divisors_are_refused(text: str) -> None:
+    with pytest.raises(ExpressionError):
+        parse_expression(text)
+
+
 @settings(max_examples=300, deadline=500)
+@example(text="sqrt(-sin(1e-99))")
 @given(text=_formulas())
 def test_hostile_formulas_are_answered_quickly_with_a_value_or_expression_error(
         text: str) -> None:
