@@ -57,8 +57,10 @@ from websockets.typing import Subprotocol
 
 VISER_VERSION = version("viser")
 SUBPROTOCOL = Subprotocol(f"viser-v{VISER_VERSION}")
-RESULTS_MARKER = 'class="k8-results"'
-"""The results block of the app (and of the minimal app) is the HTML element that has this."""
+RESULTS_MARKER = "k8-results"
+"""The results of the app (and of the minimal app) are the HTML elements whose content has
+this (a class such as ``k8-results``, or ``k8-results-row`` if the block is split into rows);
+:attr:`SceneModel.results_html` is their contents joined in panel order."""
 
 _DTYPES = {"<f2": np.float16, "<f4": np.float32, "<f8": np.float64, "|u1": np.uint8,
            "<u2": np.uint16, "<u4": np.uint32, "|i1": np.int8, "<i2": np.int16,
@@ -186,7 +188,7 @@ class SceneModel:
     def __init__(self) -> None:
         self.nodes: dict[str, Node] = {}
         self.gui: dict[str, Gui] = {}
-        self.results_uuid: str | None = None
+        self.results_uuids: set[str] = set()
 
     def apply(self, message: dict[str, Any]) -> None:
         kind = str(message.get("type", ""))
@@ -213,16 +215,14 @@ class SceneModel:
                         gui.value = value
                     else:
                         gui.props[key] = value
-                if self.results_uuid is None and RESULTS_MARKER in gui.content:
-                    self.results_uuid = str(message["uuid"])
+                self._classify(str(message["uuid"]), gui)
         elif kind == "GuiRemoveMessage":
             uuid = str(message.get("uuid"))
             self.gui.pop(uuid, None)
-            if uuid == self.results_uuid:
-                self.results_uuid = None
+            self.results_uuids.discard(uuid)
         elif kind == "ResetGuiMessage":
             self.gui.clear()
-            self.results_uuid = None
+            self.results_uuids.clear()
         elif name is not None and isinstance(message.get("props"), dict):
             self.nodes[str(name)] = Node(kind, str(message.get("owner", "")),
                                          dict(message["props"]))
@@ -230,16 +230,22 @@ class SceneModel:
                 message.get("props"), dict):
             gui = Gui(kind, dict(message["props"]), message.get("value"))
             self.gui[str(message["uuid"])] = gui
-            if RESULTS_MARKER in gui.content:
-                self.results_uuid = str(message["uuid"])
+            self._classify(str(message["uuid"]), gui)
+
+    def _classify(self, uuid: str, gui: Gui) -> None:
+        if gui.type == "GuiHtmlMessage" and RESULTS_MARKER in gui.content:
+            self.results_uuids.add(uuid)
+        else:
+            self.results_uuids.discard(uuid)
 
     # ---- queries -----------------------------------------------------------------------
 
     @property
     def results_html(self) -> str:
-        if self.results_uuid is None or self.results_uuid not in self.gui:
-            return ""
-        return self.gui[self.results_uuid].content
+        """The results: every HTML element that carries :data:`RESULTS_MARKER`, in order."""
+        parts = sorted((float(self.gui[u].props.get("order", 0.0)), self.gui[u].content)
+                       for u in self.results_uuids if u in self.gui)
+        return "".join(content for _, content in parts)
 
     def gizmos(self) -> list[str]:
         """Names of the transform controls, in a stable order (by name)."""
@@ -538,7 +544,7 @@ class DragProbe:
         for message in frame.messages:
             if (message.get("type") == "GuiUpdateMessage"
                     and "content" in (message.get("updates") or {})
-                    and message.get("uuid") == self.model.results_uuid):
+                    and message.get("uuid") in self.model.results_uuids):
                 html_changed = True
             tips = arrow_tips(message, self.model)
             if tips is not None:

@@ -1,7 +1,7 @@
 """Load benchmark of the app beside the minimal viser app (issue 7). Run by hand; not a test.
 
     python tests/bench/bench_app.py [--quick] [--only app|minimal] [--clients 0,10,30,50]
-                                    [--duration 15] [--no-browser]
+                                    [--duration 15] [--sections drag,mix,...]
 
 Starts ``app.py --port <free>`` and ``tests/bench/minimal_app.py --port <free>`` on 127.0.0.1
 (one after the other, never at once) and, for each, drives websocket clients that speak
@@ -405,8 +405,9 @@ _TYPE_JS = """async ({label, text, prime}) => {
     let box = lab;
     while (box && !box.querySelector('input')) box = box.parentElement;
     const input = box.querySelector('input');
-    const results = document.querySelector('.k8-results').parentElement;
-    const before = results.innerHTML;
+    const results = () => [...document.querySelectorAll('[class*="k8-results"]')]
+        .map(e => e.outerHTML).join('');
+    const before = results();
     const radical = prime === null ? null : '<msqrt><mn>' + prime + '</mn></msqrt>';
     return await new Promise(resolve => {
         const out = {panel: null, exact: null};
@@ -414,12 +415,12 @@ _TYPE_JS = """async ({label, text, prime}) => {
         const done = () => { obs.disconnect(); resolve(out); };
         const obs = new MutationObserver(() => {
             const now = performance.now() - t0;
-            const html = results.innerHTML;
+            const html = results();
             if (out.panel === null && html !== before) out.panel = now;
             if (radical !== null && out.exact === null && html.includes(radical)) out.exact = now;
             if (out.panel !== null && (radical === null || out.exact !== null)) done();
         });
-        obs.observe(results, {childList: true, subtree: true, characterData: true});
+        obs.observe(document.body, {childList: true, subtree: true, characterData: true});
         setTimeout(done, 10000);
         const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
         t0 = performance.now();
@@ -429,15 +430,15 @@ _TYPE_JS = """async ({label, text, prime}) => {
 }"""
 
 _QUIET_JS = """async (ms) => {
-    const results = document.querySelector('.k8-results').parentElement;
-    return await new Promise(resolve => {
-        let timer = setTimeout(() => { obs.disconnect(); resolve(); }, ms);
-        const obs = new MutationObserver(() => {
-            clearTimeout(timer);
-            timer = setTimeout(() => { obs.disconnect(); resolve(); }, ms);
-        });
-        obs.observe(results, {childList: true, subtree: true, characterData: true});
-    });
+    const results = () => [...document.querySelectorAll('[class*="k8-results"]')]
+        .map(e => e.outerHTML).join('');
+    let last = results(), since = performance.now();
+    const end = since + 10000;
+    while (performance.now() - since < ms && performance.now() < end) {
+        await new Promise(r => setTimeout(r, 50));
+        const now = results();
+        if (now !== last) { last = now; since = performance.now(); }
+    }
 }"""
 
 
@@ -456,7 +457,7 @@ def fig_browser(target: Target, s: Settings, table: Table) -> None:
                 page = browser.new_context(viewport=viewport).new_page()
                 page.set_default_timeout(60_000)
                 page.goto(server.url)
-                page.wait_for_selector(".k8-results", state="attached")
+                page.wait_for_selector('[class*="k8-results"]', state="attached")
                 dismiss_webgl_notice(page)
                 page.evaluate(_QUIET_JS, 1000)
                 modes: list[tuple[str, Callable[[int], tuple[str, int | None]], bool]] = [
@@ -493,19 +494,29 @@ def fig_browser(target: Target, s: Settings, table: Table) -> None:
 # ----------------------------------------------------------------------------- main
 
 
-async def bench_websocket(target: Target, s: Settings, table: Table) -> None:
+SECTIONS = ("connect", "drag", "mix", "burst", "memory", "browser")
+
+
+async def bench_websocket(target: Target, s: Settings, table: Table,
+                          sections: set[str]) -> None:
+    steps: list[tuple[str, Callable[[Server], Coroutine[Any, Any, None]]]] = []
+    if "connect" in sections:
+        steps.append(("connect", lambda srv: fig_connect(srv.url, table, target.name)))
+    if "drag" in sections:
+        steps += [(f"drag with {n} others", functools.partial(
+            fig_drag, others=n, s=s, table=table, target=target.name)) for n in s.clients]
+    if "mix" in sections:
+        steps.append(("class mix", lambda srv: fig_mix(srv, target, s, table)))
+    if "burst" in sections:
+        steps.append(("burst", lambda srv: fig_burst(srv, s, table, target.name)))
+    if not steps:
+        return
     server = start_server(target.script, name=target.name)
-    steps: list[tuple[str, Callable[[], Coroutine[Any, Any, None]]]] = [
-        ("connect", functools.partial(fig_connect, server.url, table, target.name))]
-    steps += [(f"drag with {n} others", functools.partial(fig_drag, server, n, s, table,
-                                                           target.name)) for n in s.clients]
-    steps.append(("class mix", functools.partial(fig_mix, server, target, s, table)))
-    steps.append(("burst", functools.partial(fig_burst, server, s, table, target.name)))
     try:
         for what, step in steps:
             await settle(server)
             try:
-                await step()
+                await step(server)
             except (TimeoutError, ConnectionError, OSError) as exc:
                 table.put(f"{what} (failed)", target.name, f"{type(exc).__name__}: {exc}")
     finally:
@@ -523,9 +534,14 @@ def main(argv: list[str] | None = None) -> int:
                         "e.g. 0,10,30 (default 0,10,30,50; quick 0,5)")
     parser.add_argument("--duration", type=float, default=0.0,
                         help="seconds the measured client drags per figure (default 15)")
-    parser.add_argument("--no-browser", action="store_true")
-    parser.add_argument("--no-memory", action="store_true")
+    parser.add_argument("--sections", default=",".join(SECTIONS),
+                        help=f"which figures, comma-separated (default all: {','.join(SECTIONS)})")
     args = parser.parse_args(argv)
+    sections = {x.strip() for x in args.sections.split(",") if x.strip()}
+    unknown = sections - set(SECTIONS)
+    if unknown:
+        parser.error(f"unknown section(s) {', '.join(sorted(unknown))}; "
+                     f"known: {', '.join(SECTIONS)}")
     s = settings_from(args)
     targets = [Target("app", APP, True), Target("minimal", MINIMAL_APP, False)]
     if args.only:
@@ -537,10 +553,10 @@ def main(argv: list[str] | None = None) -> int:
     table = Table()
     for target in targets:
         print(f"== {target.name} ({target.script.relative_to(APP.parent)})", flush=True)
-        asyncio.run(bench_websocket(target, s, table))
-        if not args.no_memory:
+        asyncio.run(bench_websocket(target, s, table, sections))
+        if "memory" in sections:
             asyncio.run(fig_memory(target, s, table))
-        if not args.no_browser:
+        if "browser" in sections:
             fig_browser(target, s, table)
     print()
     print(table.markdown([t.name for t in targets]))
