@@ -291,3 +291,18 @@ def test_drag_probe_settles_earlier_poses_by_a_later_reply_only_with_the_results
              "updates": {"points": np.array([0, 0, 0, 5, 5, 5], np.float32)}}
     probe.on_frame(frame(other, html))
     assert probe.unanswered == 1  # no arrow at pose 3 yet
+
+
+def test_results_are_every_marked_html_element_in_panel_order() -> None:
+    model = SceneModel()
+    for uuid, order, content in (("b", 2.0, '<div class="k8-results-row">ω</div>'),
+                                 ("x", 1.5, "<p>legend</p>"),
+                                 ("a", 1.0, '<div class="k8-results">verdict</div>')):
+        model.apply({"type": "GuiHtmlMessage", "uuid": uuid, "container_uuid": "root",
+                     "props": {"content": content, "order": order, "visible": True}})
+    assert model.results_html == ('<div class="k8-results">verdict</div>'
+                                  '<div class="k8-results-row">ω</div>')
+    model.apply({"type": "GuiUpdateMessage", "uuid": "b", "updates": {"content": "gone"}})
+    assert model.results_html == '<div class="k8-results">verdict</div>'
+    model.apply({"type": "GuiRemoveMessage", "uuid": "a"})
+    assert model.results_html == ""
