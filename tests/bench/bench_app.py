@@ -22,9 +22,11 @@ viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
   DOM changed (an in-page MutationObserver; the time from the input event), p50 / p95; for the
   app also exact expressions → exact form shown.
 
-Every figure is printed with ``os.cpu_count()`` and the load average at the time it was taken.
-The machine may be shared: a figure taken at a load average above the core count is marked
-"(busy)"; re-run it.
+Every figure is printed with ``os.cpu_count()`` and the load average at the time it was taken;
+the timed figures also with the CPU that *other* processes used meanwhile (``/proc/stat`` minus
+the server and this process). The machine may be shared: a figure taken at a load average
+above the core count is marked "(busy)", and one taken while other processes used much CPU is
+not a baseline; re-run it (``--sections``, ``--only``, ``--clients``).
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ from tests.bench.servers import (  # noqa: E402
     APP,
     MINIMAL_APP,
     Server,
+    machine_busy_seconds,
     process_cpu_seconds,
     start_server,
 )
@@ -132,19 +135,28 @@ def ms3(values: list[float]) -> str:
 
 
 class CpuMeter:
-    """CPU share (% of one core) of the server and of this process over a window."""
+    """CPU share (% of one core) of the server, of this process and of everything else on the
+    machine (other people's tests: the figure is only good when that is small) over a window."""
 
     def __init__(self, server: Server) -> None:
         self.server = server
         self.t0 = time.perf_counter()
         self.s0 = server.cpu_seconds()
         self.m0 = process_cpu_seconds(os.getpid())
+        self.b0 = machine_busy_seconds()
 
     def read(self) -> tuple[float, float]:
+        """(server %, load generator %); :attr:`others` is set too."""
         wall = time.perf_counter() - self.t0
-        server = (self.server.cpu_seconds() - self.s0) / wall * 100
-        me = (process_cpu_seconds(os.getpid()) - self.m0) / wall * 100
-        return server, me
+        server = self.server.cpu_seconds() - self.s0
+        me = process_cpu_seconds(os.getpid()) - self.m0
+        self.others = max(0.0, machine_busy_seconds() - self.b0 - server - me) / wall * 100
+        return server / wall * 100, me / wall * 100
+
+    def note(self) -> str:
+        server, me = self.read()
+        return (f"server CPU {server:.0f} %, load generator {me:.0f} %, "
+                f"other processes {self.others:.0f} %")
 
 
 async def settle(server: Server, below: float = 10.0, timeout: float = 60.0) -> None:
@@ -287,7 +299,7 @@ async def fig_drag(server: Server, others: int, s: Settings, table: Table,
         meter = CpuMeter(server)
         before = primary.traffic.snapshot()
         await me.run(until(s.duration), probe)
-        cpu_server, cpu_me = meter.read()
+        cpu = meter.note()
         await wait_answers(probe)
         after = primary.traffic.snapshot()
     finally:
@@ -298,7 +310,7 @@ async def fig_drag(server: Server, others: int, s: Settings, table: Table,
     figure = f"a dragging client, {others} others dragging: p50 / p95 / max"
     table.put(figure, target,
               f"{ms3(probe.latencies)}; {probe.unanswered}/{probe.sent_count} unanswered; "
-              f"server CPU {cpu_server:.0f} %, load generator {cpu_me:.0f} %")
+              f"{cpu}")
     if others == 0:
         table.put("bytes per drag update (wire / decompressed)", target,
                   f"{(after[1] - before[1]) / frames / 1024:.2f} KB / "
@@ -339,7 +351,7 @@ async def fig_mix(server: Server, target: Target, s: Settings, table: Table) -> 
         draggers[0].client.add_listener(probe.on_frame)
         meter = CpuMeter(server)
         await draggers[0].run(until(s.duration), probe)
-        cpu_server, cpu_me = meter.read()
+        cpu = meter.note()
         await wait_answers(probe)
         await asyncio.sleep(1.0)  # the last edits' exact forms
     finally:
@@ -348,8 +360,7 @@ async def fig_mix(server: Server, target: Target, s: Settings, table: Table) -> 
         await close_all(clients)
     what = f"class mix ({tabs} tabs, {n_drag} dragging, {n_type} typing every 2 s)"
     table.put(f"{what}: a dragging client p50 / p95 / max", target.name,
-              f"{ms3(probe.latencies)}; server CPU {cpu_server:.0f} %, "
-              f"load generator {cpu_me:.0f} %")
+              f"{ms3(probe.latencies)}; {cpu}")
     panel = [x for p in probes for x in p.panel_latencies()]
     edits = sum(len(p.edits) for p in probes)
     table.put(f"{what}: typed value → panel changed", target.name,

@@ -75,6 +75,14 @@ def process_cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
 
 
+def machine_busy_seconds() -> float:
+    """CPU time all processes of the machine have used (every core, not idle nor iowait)."""
+    with open("/proc/stat") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
+    return (sum(fields[:8]) - idle) / CLOCK_TICKS
+
+
 def process_rss_mb(pid: int) -> float:
     """Resident memory of process ``pid`` in MB (VmRSS)."""
     with open(f"/proc/{pid}/status") as f:
