@@ -367,7 +367,7 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
             mrel[:, 2] = mid_t
             dist = _point_triangle_distance(np.repeat(mrel, cidx.size, axis=0),
                                             np.tile(tri_c, (gap_in.size, 1, 1)))
-            gap_in = (dist.reshape(gap_in.size, cidx.size) <= tol).any(axis=1)
+            gap_in = np.asarray((dist.reshape(gap_in.size, cidx.size) <= tol).any(axis=1))
         rest = np.flatnonzero(~gap_in)
         if rest.size:
             gap_in[rest] = np.abs(_winding_numbers_on_axis(X, Y, T, mid_t[rest])) > 0.5

@@ -7,12 +7,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from kinematics.bodyset import MinSpeedSet
+from kinematics.bodyset import MinSpeedSet
 
 
 class NoteCode(StrEnum):
@@ -39,12 +38,21 @@ class NoteCode(StrEnum):
     TRACE_SINGULAR = "trace_singular"
     """D singular although the points are not collinear (8.12)."""
     SPHERICAL_INCOMPATIBLE = "spherical_incompatible"
+    VELOCITY_ROUND_OFF = "velocity_round_off"
+    """The velocity test's round-off floor exceeds the tolerance: the data's own precision,
+    not ``tol``, limits what the test can detect (fast translation or far from the origin)."""
+    ACCELERATION_ROUND_OFF = "acceleration_round_off"
+    """The same for the acceleration test (8.28)."""
+    SPHERICAL_ROUND_OFF = "spherical_round_off"
+    """The same for the spherical-motion test (Exercise 8.6)."""
     PURE_COUPLE = "pure_couple"
     """Wrench: all moments equal, f = 0, no line of action."""
     FIT_COUPLE = "fit_couple"
     """Wrench: incompatible moments whose best fit has f = 0."""
     MOMENTS_INCOMPATIBLE = "moments_incompatible"
     """Wrench: the moments do not come from a single wrench."""
+    MOMENTS_ROUND_OFF = "moments_round_off"
+    """Wrench: the moments' own precision limits the compatibility test (cf. VELOCITY_ROUND_OFF)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,8 +73,13 @@ class PairCheck(NamedTuple):
     ``along_i`` / ``along_j`` are the components of the two points' velocities (or
     accelerations) along the unit vector from P_i to P_j. For velocities a rigid body needs
     them equal; for accelerations it needs ``along_j - along_i == required``, with
-    ``required = -‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖``. ``mismatch`` is the violation divided by the
-    data's own scale (dimensionless); ``agrees`` compares it with the tolerance.
+    ``required = -‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖``. ``difference`` is the component of the
+    difference itself along the line, u·(ṗ_j − ṗ_i) (or u·(p̈_j − p̈_i)), computed from the
+    difference (accurate even where the two components are large and nearly equal).
+    ``mismatch`` = |difference − required| divided by the data's own scale (the rms relative
+    speed, or the analogue for accelerations: dimensionless); ``round_off_floor`` is what the
+    data's precision cannot resolve, on the same scale; ``agrees`` is
+    ``mismatch <= max(tolerance, round_off_floor)``.
     """
 
     i: int
@@ -76,6 +89,8 @@ class PairCheck(NamedTuple):
     required: float
     mismatch: float
     agrees: bool
+    difference: float = 0.0
+    round_off_floor: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,19 +111,24 @@ class Compatibility:
     tolerance: float
     messages: tuple[str, ...]
     """One plain-words sentence per failing pair (empty when compatible)."""
+    round_off_floor: float = 0.0
+    """The residual the data's own precision cannot resolve (:mod:`kinematics.precision`),
+    in [0, 1]; the verdict is ``residual <= max(tolerance, round_off_floor)``. 1 means the data
+    permit no verdict."""
 
 
 @dataclass(frozen=True, slots=True)
 class TraceForm:
     """The trace formulation D ω = vect(Ṗ) (8.9–8.12) and D ω̇ = vect(W) (8.26–8.27).
 
-    Only defined for exactly three points. ``singular`` is judged scale-free by the
-    reciprocal condition number ``rcond`` of D.
+    Only defined for exactly three points (``rcond`` is None otherwise). ``singular`` is
+    judged scale-free by the reciprocal condition number ``rcond`` of D, against
+    max(TRACE_SINGULAR_TOL, the round-off floor of rcond for these positions).
     """
 
     applicable: bool
     singular: bool
-    rcond: float
+    rcond: float | None
     reason: str | None
     omega: np.ndarray | None
     omega_dot: np.ndarray | None

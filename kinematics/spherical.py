@@ -17,11 +17,53 @@ passes the ordinary tests (8.15) and (8.28) — the pair diagnosis below uses th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from kinematics import vec3 as v3
+from kinematics.compat import (
+    AccelerationUnits,
+    Subscripts,
+    acceleration_message,
+    acceleration_pairs,
+    compatibility,
+    frobenius,
+    velocity_message,
+    velocity_pairs,
+)
 from kinematics.errors import InputError
-from kinematics.results import Compatibility
+from kinematics.precision import (
+    BETA_COEFF,
+    SATURATION_BITS,
+    TINY,
+    Centred,
+    acceleration_floor,
+    velocity_floor,
+)
+from kinematics.results import Compatibility, PairCheck
 from kinematics.velocity import COMPATIBILITY_TOL
+
+
+def _scaled(rows: list[list[float]]) -> tuple[list[list[float]], int]:
+    """rows·2^−e with the largest |entry| in [½, 1) (exact but for subnormal entries), and e."""
+    big = max(abs(x) for row in rows for x in row)
+    if big == 0.0:
+        return rows, 0
+    e = math.frexp(big)[1]
+    return [[math.ldexp(x, -e) for x in row] for row in rows], e
+
+
+def _norm(rows: list[list[float]]) -> float:
+    return math.sqrt(v3.sumsq(rows))
+
+
+def _beta(norm_rows: float, norm_X: float, n: int, e: int) -> float:
+    """β of the module docs of :mod:`kinematics.precision`, for offsets X of norm ``norm_X``
+    built from rows of norm ``norm_rows`` (both in units of 2^e)."""
+    if norm_X == 0.0:
+        return math.inf
+    return BETA_COEFF * (norm_rows + math.sqrt(3 * n) * math.ldexp(TINY, -e)) / norm_X
 
 
 def spherical_compatibility(
@@ -35,53 +77,67 @@ def spherical_compatibility(
 ) -> Compatibility:
     """Velocity (and, if given, acceleration) compatibility of a spherical motion about O.
 
-    Returns one :class:`Compatibility` whose residual is the larger of the two dimensionless
-    residuals QᵀQ̇ + Q̇ᵀQ and Q̈ᵀQ + 2Q̇ᵀQ̇ + QᵀQ̈ (Exercise 8.6), with the pair diagnosis of the
-    point set augmented by O (label "O").
+    The tests are QᵀQ̇ + Q̇ᵀQ = O and Q̈ᵀQ + 2Q̇ᵀQ̇ + QᵀQ̈ = O (Exercise 8.6), each residual made
+    dimensionless as in (8.15) and (8.28) and judged against max(tol, its round-off floor)
+    (:mod:`kinematics.precision`: Q's precision is that of p_i and o, relative to ‖Q‖). The one
+    :class:`Compatibility` returned carries the residual and floor of the test furthest from
+    passing, and the pair diagnosis of the point set augmented by O at rest (label "O").
     """
-    from kinematics.analysis import analyze
-
     o = np.asarray(fixed_point, dtype=float)
     if o.shape != (3,) or not np.all(np.isfinite(o)):
         raise InputError("expected a finite point [x, y, z]", "fixed_point")
     n = points.shape[0]
     labels = list(labels) if labels is not None else [f"P{k + 1}" for k in range(n)]
-    Q = (points - o).T
-    Q_dot = velocities.T
-    S = Q.T @ Q_dot
-    S = S + S.T
-    nQ, nQd = float(np.linalg.norm(Q)), float(np.linalg.norm(Q_dot))
-    res_v = float(np.linalg.norm(S)) / (2 * nQ * nQd) if nQ * nQd > 0 else 0.0
-    residual, conditions = res_v, S / (2 * nQ * nQd) if nQ * nQd > 0 else S * 0
+    pl, vl, ol = points.tolist(), velocities.tolist(), o.tolist()
+    # Q = [p_i − o], scaled exactly: positions and O share one scale, then Q its own.
+    rows, e = _scaled([*pl, ol])
+    o_s = rows[-1]
+    Q = [[x - y for x, y in zip(row, o_s)] for row in rows[:-1]]
+    big_q = max(abs(x) for row in Q for x in row)
+    f = max(math.frexp(big_q)[1], -SATURATION_BITS) if big_q > 0 else 0
+    Q = [[math.ldexp(x, -f) for x in row] for row in Q]
+    nQ = _norm(Q)
+    beta_q = _beta(math.ldexp(_norm(rows[:-1]) + math.sqrt(n) * v3.norm(o_s), -f), nQ, n, e + f)
+    Qd, ev = _scaled(vl)  # Q̇ = [ṗ_i] (ȯ = 0)
+    nQd = _norm(Qd)
+    beta_v = _beta(nQd, nQd, n, ev)
+    K = v3.gram(Q, Qd)
+    S = [[K[i][j] + K[j][i] for j in range(n)] for i in range(n)]
+    floor = velocity_floor(beta_q, beta_v)
+    denom = 2.0 * nQ * nQd
+    res = frobenius(S) / denom if denom > 0 else 0.0
+    parts = [(res, floor, S, denom, sum([K[i][i] for i in range(n)]))]
     if accelerations is not None:
-        Q_ddot = accelerations.T
-        QtA = Q.T @ Q_ddot
-        S_a = QtA + QtA.T + 2 * Q_dot.T @ Q_dot
-        scale = 2 * nQ * float(np.linalg.norm(Q_ddot)) + 2 * nQd**2
-        res_a = float(np.linalg.norm(S_a)) / scale if scale > 0 else 0.0
-        if res_a > residual:
-            residual, conditions = res_a, S_a / scale
-    zeros = np.zeros((1, 3))
-    augmented = analyze(
-        np.vstack([points, o[None]]),
-        np.vstack([velocities, zeros]),
-        None if accelerations is None else np.vstack([accelerations, zeros]),
-        labels=[*labels, "O"],
-        tol=tol,
-    )
-    parts = [augmented.velocity] + ([augmented.acceleration] if augmented.acceleration else [])
-    pairs = tuple(pc for part in parts for pc in part.pairs)
-    compatible = residual <= tol
-    mismatched = () if compatible else tuple(pc for part in parts for pc in part.mismatched_pairs)
-    messages = () if compatible else tuple(m for part in parts for m in part.messages)
-    return Compatibility(
-        compatible=compatible,
-        residual=residual,
-        conditions=conditions,
-        trace_residual=abs(float(np.sum(Q * Q_dot))) / (nQ * nQd) if nQ * nQd > 0 else 0.0,
-        null_space_residual=None,
-        pairs=pairs,
-        mismatched_pairs=mismatched,
-        tolerance=tol,
-        messages=messages,
-    )
+        Qdd, ea = _scaled(accelerations.tolist())
+        nQdd = _norm(Qdd)
+        EU = max(e + f + ea, 2 * ev)
+        k_a, k_v = math.ldexp(1.0, e + f + ea - EU), math.ldexp(1.0, 2 * ev - EU)
+        Ka, Kv = v3.gram(Q, Qdd), v3.gram(Qd, Qd)
+        S_a = [[(Ka[i][j] + Ka[j][i]) * k_a + 2.0 * Kv[i][j] * k_v for j in range(n)]
+               for i in range(n)]
+        pa, vv = 2.0 * nQ * nQdd * k_a, 2.0 * nQd * nQd * k_v
+        floor_a = acceleration_floor(pa, vv, beta_q, beta_v, _beta(nQdd, nQdd, n, ea))
+        res_a = frobenius(S_a) / (pa + vv) if pa + vv > 0 else 0.0
+        parts.append((res_a, floor_a, S_a, pa + vv,
+                      sum([Ka[i][i] for i in range(n)]) * k_a + nQd * nQd * k_v))
+    worst = max(parts, key=lambda part: part[0] / max(tol, part[1]))
+    _, floor_w, S_w, denom_w, trace_w = worst
+
+    # Pair diagnosis: the points and O (at rest) must pass the ordinary pair tests.
+    zero = [0.0, 0.0, 0.0]
+    Pa, Va = Centred([*pl, ol]), Centred([*vl, zero])
+    aug = [*labels, "O"]
+    sub = Subscripts(aug)
+    v_pairs = velocity_pairs(Pa, Va, tol, Va.beta >= 1.0)
+    pairs: tuple[PairCheck, ...] = v_pairs
+    if accelerations is not None:
+        Aa = Centred([*accelerations.tolist(), zero])
+        pairs += acceleration_pairs(Pa, Va, Aa, AccelerationUnits(Pa, Va, Aa), tol)
+    of_velocities = {id(pc) for pc in v_pairs}
+
+    def message(pc: PairCheck) -> str:
+        write = velocity_message if id(pc) in of_velocities else acceleration_message
+        return write(pc, aug, sub)
+
+    # The part with the largest residual / threshold passes iff every part does.
+    return compatibility(S_w, denom_w, floor_w, pairs, trace_w, None, tol, message)

@@ -50,11 +50,13 @@ class Inverse:
     """M⁻¹ by the adjugate, kept to solve several right-hand sides (``M_inv @ b``).
 
     ``det`` is det M; ``rcond = 3|det M| / (‖M‖_F ‖adj M‖_F)`` ∈ [0, 1] is the Frobenius
-    reciprocal condition number (1 for a multiple of the identity); when M has rank ≤ 1 to
-    round-off, ``rcond`` is 0 and ``M_inv @ b`` is NaN.
+    reciprocal condition number (1 for a multiple of the identity) and ``norm_inv`` =
+    ‖M⁻¹‖_F = ‖adj M‖_F / |det M|; when M has rank ≤ 1 to round-off, ``rcond`` is 0,
+    ``norm_inv`` is inf and ``M_inv @ b`` is NaN. Entries of M should be of size ~1 (the
+    products reach ‖M‖³).
     """
 
-    __slots__ = ("cols", "det", "rcond")
+    __slots__ = ("cols", "det", "rcond", "norm_inv")
 
     def __init__(self, M: Mat) -> None:
         r0, r1, r2 = M
@@ -66,10 +68,12 @@ class Inverse:
         if n_m == 0.0 or n_adj <= 1e-12 * n_m * n_m or det == 0.0:
             self.cols = None
             self.rcond = 0.0
+            self.norm_inv = math.inf
         else:
             k = 1.0 / det
             self.cols = (scale(k, c0), scale(k, c1), scale(k, c2))
             self.rcond = 3.0 * abs(det) / (n_m * n_adj)
+            self.norm_inv = n_adj / abs(det)
 
     def __matmul__(self, b: Sequence[float]) -> Vec:
         if self.cols is None:

@@ -1,0 +1,244 @@
+"""The round-off model of the analysis: exact power-of-two scaling and the floors of the tests.
+
+**Data model.** Float data are never exactly rigid: a rigid motion evaluated exactly and
+rounded to float64 is off by up to ε/2·|x| in every coordinate x (ε = 2⁻⁵² is the spacing of
+the floats at 1). The analysis takes every input coordinate to lie within
+``DATA_PRECISION`` = 16ε times its own size (plus as many subnormal steps, 16·2⁻¹⁰⁷⁴, for
+data below the normal range) of an exactly rigid motion: correctly rounded data, data computed
+with a few float operations (v = v₀ + ω × r in float64) and data printed with 15 significant
+digits (%.15g, 2.3ε) all qualify.
+
+**Relative precision of the offsets.** The tests of chapter 8 work with the offsets from the
+centroid, P = [p_i − c] (8.4), Ṗ, P̈. A coordinate's error is relative to the coordinate
+itself, not to the offset, so it is large relative to the offsets when the points lie far
+from the origin compared with their spread, or move fast compared with their relative motion:
+for X = P, Ṗ or P̈ computed from rows x_i,
+
+    ‖ΔX‖_F ≤ β_X ‖X‖_F,   β_X = (DATA_PRECISION + 1.5ε)(‖x‖_F + √(3n)·2⁻¹⁰²²) / ‖X‖_F
+
+(the data's own error; 1.5ε for the centroid, correctly rounded by ``math.fsum``, and the
+subtraction). β_X ≥ 1 means the offsets are round-off: the points coincide (X = P) or share
+one velocity (X = Ṗ: a translation) to within the data's precision.
+
+**Floors.** For data within that model, the dimensionless residuals of the compatibility
+tests are at most (first order in β, with the second-order terms kept; derivation in
+``velocity_floor`` and ``acceleration_floor``)
+
+    (8.15)  ‖PᵀṖ + ṖᵀP‖/(2‖P‖‖Ṗ‖) ≤ β_P + β_Ṗ + 3β_Pβ_Ṗ  (+ 4ε of arithmetic)
+    (8.28)  ‖P̈ᵀP + 2ṖᵀṖ + PᵀP̈‖/(2‖P‖‖P̈‖ + 2‖Ṗ‖²)
+            ≤ [2‖P‖‖P̈‖(β_P + β_P̈ + 2β_Pβ_P̈) + 2‖Ṗ‖²(2β_Ṗ + 2β_Ṗ²)] / (2‖P‖‖P̈‖ + 2‖Ṗ‖²)  (+ 5ε)
+
+A verdict compares the residual with max(tol, floor): ``tol`` stays the user's allowance for
+measurement noise; the floor is what the data's own precision cannot resolve. A floor of 1 or
+more (residuals never exceed 1) means the data permit no verdict; the floors are reported
+clamped to 1.
+
+**Scaling.** Every array is split into an exactly representable centroid and offsets scaled
+by a power of two (exact: no rounding) to size ~1 (:class:`Centred`), so that no product in
+the analysis (det J ~ ‖P‖⁶, ‖ω‖², ṖᵀṖ) overflows or underflows whatever the input's magnitude;
+results are scaled back by their exponents at the end (:func:`from_scaled`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from kinematics.errors import InputError
+
+EPS = 2.0**-52
+"""Machine epsilon of float64: the spacing of the floats at 1."""
+
+DATA_PRECISION = 16 * EPS
+"""Relative precision assumed of every input coordinate (see the module docs)."""
+
+TINY = 2.0**-1022
+"""The smallest normal float64."""
+
+BETA_COEFF = DATA_PRECISION + 1.5 * EPS
+"""β_X = BETA_COEFF · (‖x‖_F + √(3n)·TINY) / ‖X‖_F (module docs)."""
+
+_LOW, _HIGH = 2.0**-500, 2.0**500
+"""Rows whose largest |coordinate| lies in [_LOW, _HIGH] are used as they are; others are
+first scaled by a power of two (squares and sums of these numbers neither overflow nor
+underflow)."""
+
+ZERO_E = -(1 << 20)
+"""The exponent E of an array whose offsets and rows are all exactly zero: every product with
+its unit, 2^E, is 0 (and no other exponent is ever this small)."""
+
+SATURATION_BITS = 60
+"""Offsets are never scaled up beyond 2^60 × the rows' own size: smaller offsets are round-off
+(β ≥ 1 long before), and keeping every scaled number below 2^61 keeps the products finite."""
+
+
+def _exponent(x: float) -> int:
+    """e with 2^(e−1) ≤ |x| < 2^e (x ≠ 0)."""
+    return math.frexp(x)[1]
+
+
+class Centred:
+    """Rows x_i (points, velocities or accelerations) as an exact power-of-two scale, a
+    centroid and scaled offsets, with the relative precision β of the offsets.
+
+    * ``rows``: the input rows times 2^−``e`` (``e`` = 0 unless the largest |coordinate| is
+      outside [2⁻⁵⁰⁰, 2⁵⁰⁰]); ``c``: their centroid (8.1), correctly rounded (``math.fsum``);
+    * ``r``: the offsets (rows − c) times ``k`` = 2^−f, the largest of size ~1; ``E`` = e + f,
+      so the true offsets are r · 2^E; ``s2`` = Σ‖r_i‖² (‖X‖_F² in these units);
+    * ``norms``: ‖x_i‖ in the units of ``r`` (the rows' own sizes, for the pair floors);
+      ``tiny``: the smallest normal number in those units;
+    * ``beta``: β_X of the module docs (``inf`` when every offset is exactly zero).
+    """
+
+    __slots__ = ("rows", "e", "c", "r", "k", "E", "s2", "norms", "tiny", "beta", "n")
+
+    def __init__(self, rows: list[list[float]]) -> None:
+        n = len(rows)
+        self.n = n
+        c0, c1, c2 = zip(*rows)
+        lo0, lo1, lo2, hi0, hi1, hi2 = min(c0), min(c1), min(c2), max(c0), max(c1), max(c2)
+        big = max(hi0, hi1, hi2, -lo0, -lo1, -lo2)
+        e = 0
+        if big == 0.0:
+            self.rows, self.e, self.c, self.k, self.E = rows, 0, (0.0, 0.0, 0.0), 1.0, ZERO_E
+            self.r = [(0.0, 0.0, 0.0)] * n
+            self.s2, self.norms, self.tiny, self.beta = 0.0, [0.0] * n, TINY, math.inf
+            return
+        if not _LOW <= big <= _HIGH:
+            e = _exponent(big)
+            rows = [[math.ldexp(x, -e) for x in row] for row in rows]
+            c0, c1, c2 = zip(*rows)
+            lo0, lo1, lo2, hi0, hi1, hi2 = min(c0), min(c1), min(c2), max(c0), max(c1), max(c2)
+            big = max(hi0, hi1, hi2, -lo0, -lo1, -lo2)
+        m0, m1, m2 = math.fsum(c0) / n, math.fsum(c1) / n, math.fsum(c2) / n
+        extent = max(hi0 - lo0, hi1 - lo1, hi2 - lo2)
+        f = max(_exponent(extent) if extent > 0 else -1074, _exponent(big) - SATURATION_BITS)
+        k = 2.0**-f  # f ∈ [−560, 502]: representable, and scaling by it is exact
+        r = []
+        s2 = 0.0
+        for x, y, z in rows:
+            a, b, d = (x - m0) * k, (y - m1) * k, (z - m2) * k
+            r.append((a, b, d))
+            s2 += a * a + b * b + d * d
+        norms = [math.sqrt(x * x + y * y + z * z) * k for x, y, z in rows]
+        self.rows, self.e, self.c, self.r, self.k, self.E, self.s2 = rows, e, (m0, m1, m2), r, k, \
+            e + f, s2
+        self.norms = norms
+        self.tiny = math.ldexp(1.0, -1022 - e - f)
+        if s2 > 0.0:
+            self.beta = BETA_COEFF * (math.sqrt(sum([t * t for t in norms]))
+                                      + math.sqrt(3 * n) * self.tiny) / math.sqrt(s2)
+        else:
+            self.beta = math.inf
+
+    def centroid(self) -> np.ndarray:
+        """The centroid in true units (it cannot overflow: it is a mean of the inputs)."""
+        return np.array([math.ldexp(t, self.e) for t in self.c])
+
+
+def clamp_floor(x: float) -> float:
+    """A floor as reported: at most 1 (residuals never exceed 1)."""
+    return x if x < 1.0 else 1.0
+
+
+def velocity_floor(beta_p: float, beta_v: float) -> float:
+    """Round-off floor of the residual of (8.15), ‖PᵀṖ + ṖᵀP‖_F / (2‖P‖_F‖Ṗ‖_F).
+
+    With P = P* + E_P, Ṗ = Ṗ* + E_Ṗ and P*ᵀṖ* + Ṗ*ᵀP* = O (exactly rigid), the symmetric part
+    of E_PᵀṖ* + P*ᵀE_Ṗ + E_PᵀE_Ṗ is at most 2‖P‖‖Ṗ‖(β_P + β_Ṗ + β_Pβ_Ṗ) (plus 2β_Pβ_Ṗ for
+    ‖P*‖ vs ‖P‖); the dot products and norms add 4ε. 1 % on top covers the rounding of the
+    bound itself.
+    """
+    return 1.01 * (beta_p + beta_v + 3.0 * beta_p * beta_v) + 4.0 * EPS
+
+
+def acceleration_floor(pa: float, vv: float, beta_p: float, beta_v: float,
+                       beta_a: float) -> float:
+    """Round-off floor of the residual of (8.28), ``pa`` = 2‖P‖‖P̈‖ and ``vv`` = 2‖Ṗ‖².
+
+    The perturbation of P̈ᵀP + PᵀP̈ is at most 2‖P‖‖P̈‖(β_P + β_P̈ + β_Pβ_P̈), that of 2ṖᵀṖ at
+    most 2‖Ṗ‖²(2β_Ṗ + β_Ṗ²); doubled second-order terms cover ‖X*‖ vs ‖X‖; 5ε of arithmetic.
+    """
+    denom = pa + vv
+    if denom == 0.0:
+        return 5.0 * EPS
+    num = pa * (beta_p + beta_a + 2.0 * beta_p * beta_a) + vv * (2.0 * beta_v
+                                                                 + 2.0 * beta_v * beta_v)
+    return 1.01 * num / denom + 5.0 * EPS
+
+
+def pow2(e: int) -> float:
+    """2^e as a float: 0 below the subnormal range; raises OverflowError above 2^1023."""
+    return math.ldexp(1.0, e)
+
+
+def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:
+    """The vector x · 2^e in true units; :class:`InputError` naming ``what`` if it overflows."""
+    try:
+        return np.array([math.ldexp(t, e) for t in x])
+    except OverflowError:
+        raise InputError(f"{what} would be about {_order(x, e)}, beyond the float64 range "
+                         "(about 1.8e308): the data's magnitudes are too far apart", where) \
+            from None
+
+
+def scalar_from_scaled(x: float, e: int, what: str, where: str) -> float:
+    """x · 2^e; :class:`InputError` naming ``what`` if it overflows."""
+    return float(from_scaled((x,), e, what, where)[0])
+
+
+def _order(x: Sequence[float], e: int) -> str:
+    """'1e+400'-style order of magnitude of ‖x‖·2^e, for messages."""
+    big = max(abs(t) for t in x)
+    if big == 0.0:
+        return "0"
+    return f"1e{math.floor(math.log10(big) + e * math.log10(2.0)):+d}"
+
+
+def magnitude(x: Sequence[float], e: int) -> str:
+    """Order of magnitude of ‖x‖·2^e, e.g. '1e-400' (for messages about unrepresentable values)."""
+    return _order(x, e)
+
+
+# --------------------------------------------------------------------------- batched (numpy)
+
+
+def normalise(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x (..., n, 3) times 2^−e per set, e (...) integers with the largest |entry| in [½, 1).
+
+    Exact except for entries that fall below the normal range (an error below 2⁻¹⁰⁷⁴ relative
+    to the largest entry). Sets of zeros get e = 0.
+    """
+    big = np.abs(x).max(axis=(-2, -1))
+    e = np.frexp(big)[1]
+    return np.ldexp(x, -e[..., None, None]), e
+
+
+def centred_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Offsets from the centroid, scaled exactly to size ~1, for batches (..., n, 3).
+
+    Returns ``(r, E, nx, nr)``: r = (x − c)·2^−E with the largest |entry| in [½, 1) (never
+    scaled beyond 2^60 × the rows' own size), the exponents E, and ‖x‖_F and ‖r‖_F in the
+    units of r.
+    """
+    xs, e = normalise(x)
+    d = xs - xs.mean(axis=-2, keepdims=True)
+    f = np.maximum(np.frexp(np.abs(d).max(axis=(-2, -1)))[1], -SATURATION_BITS)
+    r = np.ldexp(d, -f[..., None, None])
+    nx = np.ldexp(np.sqrt(np.sum(xs * xs, axis=(-2, -1))), -f)
+    nr = np.sqrt(np.sum(r * r, axis=(-2, -1)))
+    return r, e + f, nx, nr
+
+
+def beta_batched(nx: np.ndarray, nr: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
+    """β_X (module docs) for batches, from :func:`centred_normalised`'s ‖x‖, ‖X‖ and E.
+
+    numpy's centroid is a plain sum, not ``math.fsum``: its error, (n − 1)ε/2 of the rows'
+    size, replaces the 1.5ε of the single-problem β.
+    """
+    tiny = np.ldexp(1.0, np.clip(-1022 - E, -1100, 1000))
+    coeff = DATA_PRECISION + (n + 2) * EPS / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(nr > 0, coeff * (nx + math.sqrt(3 * n) * tiny) / nr, np.inf)
