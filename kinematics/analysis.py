@@ -29,6 +29,7 @@ from kinematics import vec3 as v3
 from kinematics.bodyset import min_speed_set
 from kinematics.compat import (
     AccelerationUnits,
+    PairGeometry,
     Subscripts,
     acceleration_message,
     acceleration_pairs,
@@ -102,9 +103,11 @@ def _floor_note(code: NoteCode, what: str, floor: float, tol: float) -> Note:
 
 
 def _omega(omega_s: v3.Vec, e: int, what: str, where: str) -> np.ndarray:
-    """ω (or ω̇) = ω_s·2^e in true units; refused when float64 cannot hold it (beyond
-    1.8e308, or a nonzero value below the normal range, 2.2e-308)."""
-    nw = v3.norm(omega_s)
+    """ω = ω_s·2^e in true units; refused when float64 cannot hold it (beyond 1.8e308, or a
+    nonzero value below the normal range, 2.2e-308: ω = 0 would be a wrong verdict)."""
+    # ‖ω_s‖ ≥ 2^-100 unless ω is a fit below its round-off (then it is zeroed): only a unit
+    # 2^e below 2^-900 can take ω under the normal range.
+    nw = v3.norm(omega_s) if e < -900 else 0.0
     if nw > 0.0 and math.frexp(nw)[1] + e < -1021:
         raise InputError(f"{what} would be about {magnitude(omega_s, e)}, below the float64 "
                          "range (about 2.2e-308): the data's magnitudes are too far apart",
@@ -171,7 +174,8 @@ def analyze(
     # --- Velocity compatibility (Thm 8.2.2, 8.2.3) and the pair diagnosis (Example 8.2.1) ---
     K = v3.gram(r, rd)  # PᵀṖ
     S_v = [[K[i][j] + K[j][i] for j in range(n)] for i in range(n)]  # (8.15)
-    v_pairs = velocity_pairs(P, V, tol, translation)
+    geom = PairGeometry(P, V)
+    v_pairs = velocity_pairs(geom, tol, translation)
     floor_v = velocity_floor(P.beta, V.beta)
 
     # --- ω, robust form (8.18–8.20): J ω = Σ r_i × ṙ_i = 2 vect(Ṗ Pᵀ) ---
@@ -230,7 +234,7 @@ def analyze(
             f"{fmt(velocity.residual)}, tolerance {_threshold(tol, floor_v)})"
             + (": ω shown is the best rigid fit (least squares)." if omega_s is not None else ".")
         ))
-    elif n > 3 and omega_s is not None and not omega_zero:
+    elif n > 3 and omega_s is not None:
         warnings.append(Note(NoteCode.LEAST_SQUARES,
                              f"With {n} points ω is the least-squares estimate (8.20 with J of "
                              "all points); the data fit it exactly."))
@@ -285,7 +289,7 @@ def analyze(
                for i in range(n)]  # (8.28)
         pa, vv = 2.0 * nP * math.sqrt(A.s2) * k_a, 2.0 * V.s2 * k_w
         floor_a = acceleration_floor(pa, vv, P.beta, V.beta, A.beta)
-        a_pairs = acceleration_pairs(P, V, A, units, tol)
+        a_pairs = acceleration_pairs(geom, A, units, tol)
         null_a = None
         if omega_s is not None:
             # columns of W = P̈ − Ω²P (8.24b), Ω²x = ω × (ω × x) = (ω·x)ω − ‖ω‖²x, in 2^EU
@@ -304,7 +308,7 @@ def analyze(
                 nwd = v3.norm(omega_dot_s)
                 if nw_ > 0 and nwd > 0:  # Theorem 8.3.1: Wᵀω̇ = 0
                     null_a = math.sqrt(v3.sum_dot_sq(w_cols, omega_dot_s)) / (nw_ * nwd)
-                omega_dot = _omega(omega_dot_s, EU - P.E, "ω̇", "accelerations")
+                omega_dot = from_scaled(omega_dot_s, EU - P.E, "ω̇", "accelerations")
         acceleration = compatibility(
             S_a, pa + vv, floor_a, a_pairs,
             sum([Ka[i][i] for i in range(n)]) * k_a + V.s2 * k_w, null_a, tol,
@@ -413,7 +417,8 @@ def _trace_form(P: Centred, V: Centred, EU: int | None, w_cols: list[v3.Vec] | N
         if w_cols is not None and EU is not None:
             vect_W = (0.5 * (w_cols[1][2] - w_cols[2][1]), 0.5 * (w_cols[2][0] - w_cols[0][2]),
                       0.5 * (w_cols[0][1] - w_cols[1][0]))
-            wd_trace = _omega(D_inv @ vect_W, EU - P.E, "ω̇ (trace form)", "accelerations")
+            wd_trace = from_scaled(D_inv @ vect_W, EU - P.E, "ω̇ (trace form)",
+                                   "accelerations")
     elif not collinear and reason is not None:
         warnings.append(Note(NoteCode.TRACE_SINGULAR, reason))
     return TraceForm(True, singular, rcond, reason, w_trace, wd_trace)

@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from kinematics.errors import InputError
-from kinematics.precision import DATA_PRECISION, EPS, Centred, clamp_floor
+from kinematics.precision import DATA_PRECISION, EPS, POW2, Centred, clamp_floor
 from kinematics.results import Compatibility, PairCheck
 
 _D = DATA_PRECISION
@@ -65,52 +65,90 @@ class Subscripts:
         return lab[1:] if lab.startswith("P") and lab[1:].isdigit() else f"({lab})"
 
 
-def _true(x: float, e: int, what: str, where: str) -> float:
-    try:
-        return math.ldexp(x, e)
-    except OverflowError:
-        raise InputError(f"{what} is beyond the float64 range (about 1.8e308)", where) from None
+def _pow2(E: int) -> float:
+    """2^E if it is a normal float, else 0 (callers then use ``math.ldexp``). x·2^E equals
+    ``math.ldexp(x, E)`` exactly, or is inf where ldexp overflows (callers check)."""
+    return POW2[E + 1022] if -1022 <= E <= 1023 else 0.0
 
 
-def velocity_pairs(P: Centred, V: Centred, tol: float, translation: bool) -> tuple[PairCheck, ...]:
+def _check_finite(overflow: bool, total: float, values: list[float], what: str,
+                  where: str) -> None:
+    """InputError naming ``what`` if ldexp overflowed, or if the sum ``total`` of the values
+    computed is not finite and one of ``values`` is not (a finite sum is the cheap case)."""
+    if overflow or (not math.isfinite(total) and not all(map(math.isfinite, values))):
+        raise InputError(f"{what} is beyond the float64 range (about 1.8e308)", where)
+
+
+def _components(u0: float, u1: float, u2: float, xi: Sequence[float], xj: Sequence[float],
+                k: float, e: int) -> tuple[float, float]:
+    """u·x_i and u·x_j in true units (rows in units 2^e, k = 2^e or 0)."""
+    a = u0 * xi[0] + u1 * xi[1] + u2 * xi[2]
+    b = u0 * xj[0] + u1 * xj[1] + u2 * xj[2]
+    return (a * k, b * k) if k else (math.ldexp(a, e), math.ldexp(b, e))
+
+
+class PairGeometry:
+    """What the velocity and acceleration pair checks share, computed once per pair (i < j):
+    the unit vector u along p_j − p_i, 1/L (L = ‖p_j − p_i‖ in the units of P's offsets), the
+    velocity difference e = ṗ_j − ṗ_i (units of Ṗ's offsets), ‖e‖, and the relative error of u,
+    DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L. Differences are taken of the rows themselves, then scaled
+    exactly: they carry one rounding, relative to the difference."""
+
+    __slots__ = ("rows", "P", "V")
+
+    def __init__(self, P: Centred, V: Centred) -> None:
+        self.P, self.V = P, V
+        n = P.n
+        pr, vr, kp, kv, pn = P.rows, V.rows, P.k, V.k, P.norms
+        rows = []
+        for i in range(n):
+            pi0, pi1, pi2 = pr[i]
+            vi0, vi1, vi2 = vr[i]
+            for j in range(i + 1, n):
+                pj, vj = pr[j], vr[j]
+                d0, d1, d2 = (pj[0] - pi0) * kp, (pj[1] - pi1) * kp, (pj[2] - pi2) * kp
+                length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                inv = 1.0 / length if length > 0.0 else 0.0
+                e0, e1, e2 = (vj[0] - vi0) * kv, (vj[1] - vi1) * kv, (vj[2] - vi2) * kv
+                rows.append((i, j, d0 * inv, d1 * inv, d2 * inv, inv, e0, e1, e2,
+                             math.sqrt(e0 * e0 + e1 * e1 + e2 * e2), _D * (pn[i] + pn[j]) * inv))
+        self.rows = rows
+
+
+def velocity_pairs(geom: PairGeometry, tol: float,
+                   translation: bool) -> tuple[PairCheck, ...]:
     """The components of ṗ_i and ṗ_j along each line P_iP_j, which rigidity needs equal.
 
-    ``difference`` = u·(ṗ_j − ṗ_i) with u = (p_j − p_i)/‖p_j − p_i‖; its round-off floor is
-    DATA_PRECISION·(‖ṗ_i‖ + ‖ṗ_j‖) + ‖ṗ_j − ṗ_i‖·(DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/‖p_j − p_i‖
-    + 3ε) (the data's errors, moved through u and the difference, plus the arithmetic); both
-    are divided by the rms relative speed ‖Ṗ‖_F/√n. In a translation (relative velocities at
-    round-off, ``translation``) every pair agrees and the mismatches are 0.
+    ``difference`` = u·(ṗ_j − ṗ_i); its round-off floor is DATA_PRECISION·(‖ṗ_i‖ + ‖ṗ_j‖)
+    + ‖ṗ_j − ṗ_i‖·(DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L + 3ε) (the data's errors moved through
+    the difference and u, plus the arithmetic); both are divided by the rms relative speed
+    ‖Ṗ‖_F/√n. In a translation (relative velocities at round-off, ``translation``) every pair
+    agrees and the mismatches are 0.
     """
-    n = P.n
-    pr, vr, kp, kv = P.rows, V.rows, P.k, V.k
-    pn = [t + P.tiny for t in P.norms]
-    vn = [t + V.tiny for t in V.norms]
-    rms = math.sqrt(V.s2 / n)
+    V = geom.V
+    vr, vn = V.rows, V.norms
+    rms = math.sqrt(V.s2 / V.n)
     inv_rms = 1.0 / rms if rms > 0.0 and not translation else 0.0
-    ev, EV = V.e, V.E
+    ke, kE, e, E = _pow2(V.e), _pow2(V.E), V.e, V.E
     checks = []
-    for i in range(n):
-        pi0, pi1, pi2 = pr[i]
-        vi0, vi1, vi2 = vr[i]
-        for j in range(i + 1, n):
-            pj, vj = pr[j], vr[j]
-            d0, d1, d2 = (pj[0] - pi0) * kp, (pj[1] - pi1) * kp, (pj[2] - pi2) * kp
-            length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            inv = 1.0 / length if length > 0.0 else 0.0
-            u0, u1, u2 = d0 * inv, d1 * inv, d2 * inv
-            e0, e1, e2 = (vj[0] - vi0) * kv, (vj[1] - vi1) * kv, (vj[2] - vi2) * kv
+    total = 0.0
+    overflow = False
+    try:
+        for i, j, u0, u1, u2, _, e0, e1, e2, le, rel_u in geom.rows:
+            vi, vj = vr[i], vr[j]
             m = u0 * e0 + u1 * e1 + u2 * e2
-            le = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-            floor = _D * (vn[i] + vn[j]) + le * (_D * (pn[i] + pn[j]) * inv + 3.0 * EPS)
             mismatch = abs(m) * inv_rms
-            pair_floor = floor * inv_rms
-            checks.append(PairCheck(
-                i, j,
-                _true(u0 * vi0 + u1 * vi1 + u2 * vi2, ev, "a velocity component", "velocities"),
-                _true(u0 * vj[0] + u1 * vj[1] + u2 * vj[2], ev, "a velocity component",
-                      "velocities"),
-                0.0, mismatch, translation or mismatch <= max(tol, pair_floor),
-                _true(m, EV, "a velocity difference", "velocities"), pair_floor))
+            pair_floor = (_D * (vn[i] + vn[j]) + le * (rel_u + 3.0 * EPS)) * inv_rms
+            agrees = translation or mismatch <= tol or mismatch <= pair_floor
+            along_i, along_j = _components(u0, u1, u2, vi, vj, ke, e)
+            diff = m * kE if kE else math.ldexp(m, E)
+            total += along_i + along_j + diff
+            checks.append(PairCheck(i, j, along_i, along_j, 0.0, mismatch, agrees, diff,
+                                    pair_floor))
+    except OverflowError:
+        overflow = True
+    _check_finite(overflow, total, [x for pc in checks for x in (pc[2], pc[3], pc[7])],
+                  "a velocity component or difference", "velocities")
     return tuple(checks)
 
 
@@ -128,14 +166,14 @@ class AccelerationUnits:
         EU = max(A.E, 2 * V.E - P.E)
         self.EU = EU
         self.k_a = math.ldexp(1.0, A.E - EU)
-        self.k_w = math.ldexp(1.0, 2 * V.E - P.E - EU) if V.s2 > 0.0 and P.s2 > 0.0 else 0.0
+        self.k_w = math.ldexp(1.0, 2 * V.E - P.E - EU) if P.s2 > 0.0 else 0.0
         n = P.n
         rms_r = math.sqrt(P.s2 / n)
         self.scale = (math.sqrt(A.s2 / n) * self.k_a
                       + (V.s2 / n / rms_r * self.k_w if rms_r > 0.0 else 0.0))
 
 
-def acceleration_pairs(P: Centred, V: Centred, A: Centred, units: AccelerationUnits,
+def acceleration_pairs(geom: PairGeometry, A: Centred, units: AccelerationUnits,
                        tol: float) -> tuple[PairCheck, ...]:
     """u·(p̈_j − p̈_i) against ``required`` = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖, the derivative of
     (p_j − p_i)·(ṗ_j − ṗ_i) = 0, for each pair.
@@ -145,45 +183,40 @@ def acceleration_pairs(P: Centred, V: Centred, A: Centred, units: AccelerationUn
     + δ²(‖ṗ_i‖ + ‖ṗ_j‖)² + ‖Δṗ‖²(δ(‖p_i‖ + ‖p_j‖)/L + 4ε)]/L, δ = DATA_PRECISION, L the
     pair's distance; divided by the acceleration scale of :class:`AccelerationUnits`.
     """
-    n = P.n
-    pr, vr, ar, kp, kv, ka = P.rows, V.rows, A.rows, P.k, V.k, A.k
-    pn = [t + P.tiny for t in P.norms]
-    vn = [t + V.tiny for t in V.norms]
-    an = [t + A.tiny for t in A.norms]
-    k_a, k_w, EU, ea = units.k_a, units.k_w, units.EU, A.e
+    vn = geom.V.norms
+    ar, ka, an = A.rows, A.k, A.norms
+    k_a, k_w = units.k_a, units.k_w
     inv_scale = 1.0 / units.scale if units.scale > 0.0 else 0.0
+    ke, kU, e, EU = _pow2(A.e), _pow2(units.EU), A.e, units.EU
     checks = []
-    for i in range(n):
-        pi0, pi1, pi2 = pr[i]
-        vi0, vi1, vi2 = vr[i]
-        ai0, ai1, ai2 = ar[i]
-        for j in range(i + 1, n):
-            pj, vj, aj = pr[j], vr[j], ar[j]
-            d0, d1, d2 = (pj[0] - pi0) * kp, (pj[1] - pi1) * kp, (pj[2] - pi2) * kp
-            length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            inv = 1.0 / length if length > 0.0 else 0.0
-            u0, u1, u2 = d0 * inv, d1 * inv, d2 * inv
-            e0, e1, e2 = (vj[0] - vi0) * kv, (vj[1] - vi1) * kv, (vj[2] - vi2) * kv
-            g0, g1, g2 = (aj[0] - ai0) * ka, (aj[1] - ai1) * ka, (aj[2] - ai2) * ka
-            le2 = e0 * e0 + e1 * e1 + e2 * e2
+    total = 0.0
+    overflow = False
+    try:
+        for i, j, u0, u1, u2, inv, _, _, _, le, rel_u in geom.rows:
+            ai, aj = ar[i], ar[j]
+            g0, g1, g2 = (aj[0] - ai[0]) * ka, (aj[1] - ai[1]) * ka, (aj[2] - ai[2]) * ka
             lg = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-            rel_p = _D * (pn[i] + pn[j]) * inv + 4.0 * EPS
+            rel = rel_u + 4.0 * EPS
             dv = _D * (vn[i] + vn[j])
             got = (u0 * g0 + u1 * g1 + u2 * g2) * k_a
-            need = -le2 * inv * k_w
-            floor = (k_a * (_D * (an[i] + an[j]) + lg * rel_p)
-                     + k_w * inv * (2.0 * math.sqrt(le2) * dv + dv * dv + le2 * rel_p))
+            need = -le * le * inv * k_w
+            floor = (k_a * (_D * (an[i] + an[j]) + lg * rel)
+                     + k_w * inv * (2.0 * le * dv + dv * dv + le * le * rel))
             mismatch = abs(got - need) * inv_scale
             pair_floor = floor * inv_scale
-            checks.append(PairCheck(
-                i, j,
-                _true(u0 * ai0 + u1 * ai1 + u2 * ai2, ea, "an acceleration component",
-                      "accelerations"),
-                _true(u0 * aj[0] + u1 * aj[1] + u2 * aj[2], ea, "an acceleration component",
-                      "accelerations"),
-                _true(need, EU, "the relative acceleration rigidity requires", "accelerations"),
-                mismatch, mismatch <= max(tol, pair_floor),
-                _true(got, EU, "an acceleration difference", "accelerations"), pair_floor))
+            along_i, along_j = _components(u0, u1, u2, ai, aj, ke, e)
+            if kU:
+                need, got = need * kU, got * kU
+            else:
+                need, got = math.ldexp(need, EU), math.ldexp(got, EU)
+            total += along_i + along_j + need + got
+            checks.append(PairCheck(i, j, along_i, along_j, need, mismatch,
+                                    mismatch <= tol or mismatch <= pair_floor, got, pair_floor))
+    except OverflowError:
+        overflow = True
+    _check_finite(overflow, total, [x for pc in checks for x in (pc[2], pc[3], pc[4], pc[7])],
+                  "an acceleration component, or the relative acceleration rigidity requires",
+                  "accelerations")
     return tuple(checks)
 
 

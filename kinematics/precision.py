@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TypeVar
 
 import numpy as np
 
@@ -60,18 +61,28 @@ TINY = 2.0**-1022
 BETA_COEFF = DATA_PRECISION + 1.5 * EPS
 """β_X = BETA_COEFF · (‖x‖_F + √(3n)·TINY) / ‖X‖_F (module docs)."""
 
-_LOW, _HIGH = 2.0**-500, 2.0**500
-"""Rows whose largest |coordinate| lies in [_LOW, _HIGH] are used as they are; others are
-first scaled by a power of two (squares and sums of these numbers neither overflow nor
-underflow)."""
+_LOW_FAST, _HIGH_FAST, _SATURATED = 2.0**-200, 2.0**200, 2.0**120
+"""Offsets with Σ‖offset‖² in [_LOW_FAST, _HIGH_FAST], and rows no larger than 2^60 × the
+offsets, need no scaling at all: every product the analysis forms (up to ‖r‖⁶) stays within
+2^±600."""
+
+_T3 = math.sqrt(3.0) * 2.0**-1022
+
+_LOW2, _HIGH2 = 2.0**-1000, 2.0**1000
+"""Rows are used as they are when Σ‖offset‖² ≥ _LOW2 and Σ‖row‖² ≤ _HIGH2 (no square
+overflowed, none that matters underflowed); others are first scaled by a power of two."""
 
 ZERO_E = -(1 << 20)
-"""The exponent E of an array whose offsets and rows are all exactly zero: every product with
-its unit, 2^E, is 0 (and no other exponent is ever this small)."""
+"""The exponent E of an array of zeros: every product with its unit, 2^E, is 0 (and no other
+exponent is ever this small)."""
 
 SATURATION_BITS = 60
 """Offsets are never scaled up beyond 2^60 × the rows' own size: smaller offsets are round-off
 (β ≥ 1 long before), and keeping every scaled number below 2^61 keeps the products finite."""
+
+
+POW2 = [math.ldexp(1.0, e) for e in range(-1022, 1024)]
+"""POW2[e + 1022] = 2^e for the normal exponents −1022 … 1023 (a lookup beats ``ldexp``)."""
 
 
 def _exponent(x: float) -> int:
@@ -87,9 +98,10 @@ class Centred:
       outside [2⁻⁵⁰⁰, 2⁵⁰⁰]); ``c``: their centroid (8.1), correctly rounded (``math.fsum``);
     * ``r``: the offsets (rows − c) times ``k`` = 2^−f, the largest of size ~1; ``E`` = e + f,
       so the true offsets are r · 2^E; ``s2`` = Σ‖r_i‖² (‖X‖_F² in these units);
-    * ``norms``: ‖x_i‖ in the units of ``r`` (the rows' own sizes, for the pair floors);
-      ``tiny``: the smallest normal number in those units;
-    * ``beta``: β_X of the module docs (``inf`` when every offset is exactly zero).
+    * ``norms``: ‖x_i‖ + √3·tiny in the units of ``r``, ``tiny`` being the smallest normal
+      number in those units: the rows' own sizes, which bound their errors (pair floors);
+    * ``beta``: β_X of the module docs, BETA_COEFF·√(Σ norms_i²)/‖X‖_F (``inf`` when every
+      offset is exactly zero).
     """
 
     __slots__ = ("rows", "e", "c", "r", "k", "E", "s2", "norms", "tiny", "beta", "n")
@@ -98,43 +110,82 @@ class Centred:
         n = len(rows)
         self.n = n
         c0, c1, c2 = zip(*rows)
-        lo0, lo1, lo2, hi0, hi1, hi2 = min(c0), min(c1), min(c2), max(c0), max(c1), max(c2)
-        big = max(hi0, hi1, hi2, -lo0, -lo1, -lo2)
-        e = 0
+        try:
+            m0, m1, m2 = math.fsum(c0) / n, math.fsum(c1) / n, math.fsum(c2) / n
+        except OverflowError:  # sums beyond 1.8e308: scale first
+            self._extreme(rows)
+            return
+        r0 = []
+        norms = []
+        s2 = nn = 0.0
+        t3 = _T3
+        for x, y, z in rows:  # one pass: offsets, Σ offsets², the rows' sizes
+            a, b, d = x - m0, y - m1, z - m2
+            r0.append((a, b, d))
+            s2 += a * a + b * b + d * d
+            t = math.sqrt(x * x + y * y + z * z) + t3
+            norms.append(t)
+            nn += t * t
+        if _LOW_FAST <= s2 <= _HIGH_FAST and nn <= _SATURATED * s2:
+            # Offsets of moderate size, not round-off: used as they are (2^0 units).
+            self.rows, self.e, self.c, self.r, self.k, self.E = rows, 0, (m0, m1, m2), r0, 1.0, 0
+            self.s2, self.norms, self.tiny = s2, norms, TINY
+            self.beta = BETA_COEFF * math.sqrt(nn / s2)
+            return
+        if not (_LOW2 <= s2 and nn <= _HIGH2):  # squares over- or underflowed, or all zero
+            self._extreme(rows)
+            return
+        self._finish(rows, 0, 0, (m0, m1, m2), r0, s2, [t * t for t in norms], nn)
+
+    def _finish(self, rows: list[list[float]], e: int, g: int, c: tuple[float, float, float],
+                r0: list[tuple[float, float, float]], s2: float, sizes: list[float],
+                nn: float) -> None:
+        """Scale the offsets r0 of ``rows`` (units 2^e; r0 in units 2^(e+g), Σ‖r0_i‖² = s2,
+        the rows' squared sizes ``sizes`` in the same units, their sum nn) by 2^−f so that
+        ‖r‖_F ~ 1, with f ≥ the rows' own exponent − SATURATION_BITS."""
+        f = max(_exponent(math.sqrt(s2)) if s2 > 0.0 else -1074,
+                _exponent(math.sqrt(nn)) - SATURATION_BITS)
+        k = POW2[1022 - f]  # |f| ≤ 560: representable, and scaling by it is exact
+        E = e + g + f
+        tiny = math.ldexp(1.0, -1022 - E)
+        t3 = 1.7320508075688772 * tiny
+        self.rows, self.e, self.c, self.k, self.E = rows, e, c, POW2[1022 - g - f], E
+        self.r = [(a * k, b * k, d * k) for a, b, d in r0]
+        self.s2 = s2 * k * k
+        norms = [math.sqrt(t) * k + t3 for t in sizes]
+        self.norms, self.tiny = norms, tiny
+        self.beta = BETA_COEFF * math.sqrt(sum([t * t for t in norms]) / self.s2) \
+            if self.s2 > 0.0 else math.inf
+
+    def _extreme(self, rows: list[list[float]]) -> None:
+        """Rows whose squares leave the moderate range, or identical rows: scaled by 2^−e
+        first (largest entry in [½, 1)), then as usual. All zero: ``E`` = ZERO_E. Identical
+        rows have zero offsets (``beta`` inf) and E = the rows' exponent − SATURATION_BITS."""
+        n = self.n
+        big = max(abs(x) for row in rows for x in row)
         if big == 0.0:
             self.rows, self.e, self.c, self.k, self.E = rows, 0, (0.0, 0.0, 0.0), 1.0, ZERO_E
             self.r = [(0.0, 0.0, 0.0)] * n
-            self.s2, self.norms, self.tiny, self.beta = 0.0, [0.0] * n, TINY, math.inf
+            self.s2, self.norms, self.tiny, self.beta = 0.0, [TINY] * n, TINY, math.inf
             return
-        if not _LOW <= big <= _HIGH:
-            e = _exponent(big)
-            rows = [[math.ldexp(x, -e) for x in row] for row in rows]
-            c0, c1, c2 = zip(*rows)
-            lo0, lo1, lo2, hi0, hi1, hi2 = min(c0), min(c1), min(c2), max(c0), max(c1), max(c2)
-            big = max(hi0, hi1, hi2, -lo0, -lo1, -lo2)
+        e = _exponent(big)
+        rows = [[math.ldexp(x, -e) for x in row] for row in rows]
+        c0, c1, c2 = zip(*rows)
         m0, m1, m2 = math.fsum(c0) / n, math.fsum(c1) / n, math.fsum(c2) / n
-        extent = max(hi0 - lo0, hi1 - lo1, hi2 - lo2)
-        f = max(_exponent(extent) if extent > 0 else -1074, _exponent(big) - SATURATION_BITS)
-        k = 2.0**-f  # f ∈ [−560, 502]: representable, and scaling by it is exact
-        r = []
-        s2 = 0.0
-        for x, y, z in rows:
-            a, b, d = (x - m0) * k, (y - m1) * k, (z - m2) * k
-            r.append((a, b, d))
-            s2 += a * a + b * b + d * d
-        norms = [math.sqrt(x * x + y * y + z * z) * k for x, y, z in rows]
-        self.rows, self.e, self.c, self.r, self.k, self.E, self.s2 = rows, e, (m0, m1, m2), r, k, \
-            e + f, s2
-        self.norms = norms
-        self.tiny = math.ldexp(1.0, -1022 - e - f)
-        if s2 > 0.0:
-            self.beta = BETA_COEFF * (math.sqrt(sum([t * t for t in norms]))
-                                      + math.sqrt(3 * n) * self.tiny) / math.sqrt(s2)
-        else:
-            self.beta = math.inf
+        r0 = [(x - m0, y - m1, z - m2) for x, y, z in rows]
+        big_r = max(abs(x) for row in r0 for x in row)
+        # offsets to size ~1 before squaring (identical rows: offsets 0, g = 0)
+        g = max(_exponent(big_r), -SATURATION_BITS) if big_r > 0.0 else 0
+        kg = math.ldexp(1.0, -g)
+        r1 = [(a * kg, b * kg, d * kg) for a, b, d in r0]
+        sizes = [(x * x + y * y + z * z) * kg * kg for x, y, z in rows]
+        s2 = sum([a * a + b * b + d * d for a, b, d in r1])
+        self._finish(rows, e, g, (m0, m1, m2), r1, s2, sizes, sum(sizes))
 
     def centroid(self) -> np.ndarray:
         """The centroid in true units (it cannot overflow: it is a mean of the inputs)."""
+        if self.e == 0:
+            return np.array(self.c)
         return np.array([math.ldexp(t, self.e) for t in self.c])
 
 
@@ -143,7 +194,10 @@ def clamp_floor(x: float) -> float:
     return x if x < 1.0 else 1.0
 
 
-def velocity_floor(beta_p: float, beta_v: float) -> float:
+_F = TypeVar("_F", float, np.ndarray)
+
+
+def velocity_floor(beta_p: _F, beta_v: _F) -> _F:
     """Round-off floor of the residual of (8.15), ‖PᵀṖ + ṖᵀP‖_F / (2‖P‖_F‖Ṗ‖_F).
 
     With P = P* + E_P, Ṗ = Ṗ* + E_Ṗ and P*ᵀṖ* + Ṗ*ᵀP* = O (exactly rigid), the symmetric part
@@ -175,18 +229,30 @@ def pow2(e: int) -> float:
 
 
 def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:
-    """The vector x · 2^e in true units; :class:`InputError` naming ``what`` if it overflows."""
-    try:
-        return np.array([math.ldexp(t, e) for t in x])
-    except OverflowError:
-        raise InputError(f"{what} would be about {_order(x, e)}, beyond the float64 range "
-                         "(about 1.8e308): the data's magnitudes are too far apart", where) \
-            from None
+    """The 3-vector x · 2^e in true units; :class:`InputError` naming ``what`` if it
+    overflows float64 (below the normal range it rounds, as float arithmetic does)."""
+    if -1022 <= e <= 1023:  # 2^e is a normal float: x·2^e is ldexp(x, e), or inf
+        k = POW2[e + 1022]
+        a, b, c = x[0] * k, x[1] * k, x[2] * k
+        if a - a == 0.0 and b - b == 0.0 and c - c == 0.0:  # all finite (inf − inf is NaN)
+            return np.array((a, b, c))
+    else:
+        try:
+            return np.array([math.ldexp(t, e) for t in x])
+        except OverflowError:
+            pass
+    raise InputError(f"{what} would be about {_order(x, e)}, beyond the float64 range "
+                     "(about 1.8e308): the data's magnitudes are too far apart", where)
 
 
 def scalar_from_scaled(x: float, e: int, what: str, where: str) -> float:
     """x · 2^e; :class:`InputError` naming ``what`` if it overflows."""
-    return float(from_scaled((x,), e, what, where)[0])
+    try:
+        return math.ldexp(x, e)
+    except OverflowError:
+        raise InputError(f"{what} would be about {_order((x,), e)}, beyond the float64 range "
+                         "(about 1.8e308): the data's magnitudes are too far apart",
+                         where) from None
 
 
 def _order(x: Sequence[float], e: int) -> str:
@@ -220,8 +286,8 @@ def centred_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     """Offsets from the centroid, scaled exactly to size ~1, for batches (..., n, 3).
 
     Returns ``(r, E, nx, nr)``: r = (x − c)·2^−E with the largest |entry| in [½, 1) (never
-    scaled beyond 2^60 × the rows' own size), the exponents E, and ‖x‖_F and ‖r‖_F in the
-    units of r.
+    scaled beyond 2^60 × the rows' own size), the exponents E (``ZERO_E`` for sets of zeros),
+    and ‖x‖_F and ‖r‖_F in the units of r.
     """
     xs, e = normalise(x)
     d = xs - xs.mean(axis=-2, keepdims=True)
@@ -229,7 +295,7 @@ def centred_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     r = np.ldexp(d, -f[..., None, None])
     nx = np.ldexp(np.sqrt(np.sum(xs * xs, axis=(-2, -1))), -f)
     nr = np.sqrt(np.sum(r * r, axis=(-2, -1)))
-    return r, e + f, nx, nr
+    return r, np.where(nx > 0, e + f, ZERO_E), nx, nr
 
 
 def beta_batched(nx: np.ndarray, nr: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:

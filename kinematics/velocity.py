@@ -10,9 +10,15 @@ Two formulations:
   equations are J ω = Σ (p_i − c) × (ṗ_i − ċ) = 2 vect(Ṗ Pᵀ).
 
 All tolerances are dimensionless (scale-free): the same verdict in millimetres and metres.
+Each verdict made here (collinear points, a singular D, a translation) is also judged against
+the round-off floor of the data (:mod:`kinematics.precision`), and sets whose magnitudes would
+overflow or underflow the products (det J ~ ‖P‖⁶) are computed on offsets scaled exactly by
+powers of two; a result float64 cannot hold (ω beyond 1.8e308) raises :class:`InputError`.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 
@@ -20,12 +26,18 @@ from kinematics.errors import CollinearPointsError, FormulationSingularError, In
 from kinematics.matrices import (
     D_matrix,
     J_matrix,
-    P_matrix,
     R_matrix,
     as_point_array,
     cross,
     solve3,
     vect,
+)
+from kinematics.precision import (
+    DATA_PRECISION,
+    EPS,
+    beta_batched,
+    centred_normalised,
+    velocity_floor,
 )
 
 COLLINEAR_TOL = 1e-6
@@ -75,12 +87,15 @@ def _check_pair(points: object, velocities: object,
     return p, v
 
 
-def _robust_solve(r: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _robust_solve(r: np.ndarray,
+                  rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve J x = rhs with J = tr(R)1 − R, R = Σ r_i r_iᵀ, for batches of offsets r (..., n, 3).
 
     Written out component by component (J is symmetric: six entries, adjugate by hand): on
     large batches this is several times faster than forming J and calling ``np.linalg.solve``.
-    Returns ``(x, spread)`` with ``spread`` = √(det J / (tr J / 2)³), see :func:`collinearity`.
+    Returns ``(x, spread, half_tr)`` with ``spread`` = √(det J / (tr J / 2)³), see
+    :func:`collinearity`, and ``half_tr`` = tr J / 2 = ‖P‖_F². The offsets should be of
+    moderate size (:func:`_in_range`): the products reach ‖r‖⁶.
     """
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
     xx, yy, zz = (x * x).sum(-1), (y * y).sum(-1), (z * z).sum(-1)
@@ -102,11 +117,37 @@ def _robust_solve(r: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarra
                         (a01 * b0 + a11 * b1 + a12 * b2) * inv_det,
                         (a02 * b0 + a12 * b1 + a22 * b2) * inv_det], axis=-1)
         spread = np.sqrt(np.clip(np.where(half_tr > 0, det / half_tr**3, 0.0), 0.0, None))
-    return out, spread
+    return out, spread, half_tr
 
 
-def _raise_if_collinear(spread: np.ndarray, what: str) -> None:
-    bad = spread < COLLINEAR_TOL
+_HALF_TR_RANGE = (2.0**-200, 2.0**200)
+_RHS_RANGE = (2.0**-500, 2.0**500)
+
+
+def _in_range(half_tr: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Sets whose unscaled arithmetic in :func:`_robust_solve` neither overflows nor underflows:
+    ‖P‖² in [2⁻²⁰⁰, 2²⁰⁰] (so det J, adj J are within 2^±700) and the right-hand side zero or
+    within [2⁻⁵⁰⁰, 2⁵⁰⁰] (so adj J · rhs is within 2^±1200 … checked finite and normal)."""
+    big = np.abs(rhs).max(axis=-1)
+    return ((half_tr >= _HALF_TR_RANGE[0]) & (half_tr <= _HALF_TR_RANGE[1])
+            & (((big >= _RHS_RANGE[0]) & (big <= _RHS_RANGE[1])) | (big == 0.0)))
+
+
+def _spread_ratio(spread: np.ndarray, beta_p: np.ndarray) -> np.ndarray:
+    """spread / max(COLLINEAR_TOL, 2β_P): below 1 the points are collinear, or collinear to
+    within their round-off (a perturbation ‖ΔP‖ ≤ β_P‖P‖ moves the spread by up to 2β_P)."""
+    return spread / np.maximum(COLLINEAR_TOL, 2.0 * beta_p)
+
+
+def _beta_unscaled(c: np.ndarray, half_tr: np.ndarray, n: int) -> np.ndarray:
+    """β_P of :mod:`kinematics.precision` from the centroid c and ‖P‖² (in range)."""
+    coeff = DATA_PRECISION + (n + 2) * EPS / 2
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return coeff * np.sqrt(1.0 + n * np.sum(c * c, axis=-1) / half_tr)
+
+
+def _raise_if_collinear(ratio: np.ndarray, what: str) -> None:
+    bad = ratio < 1.0
     if np.any(bad):
         where = "" if bad.ndim == 0 else f" (set {tuple(int(k) for k in np.argwhere(bad)[0])})"
         raise CollinearPointsError(
@@ -128,13 +169,60 @@ CHUNK = 1 << 14
 in the processor's cache (the arithmetic is vectorised within each block)."""
 
 
+def _solve_or_rescale(c: np.ndarray, r: np.ndarray, rhs: np.ndarray, rescale: Callable[
+        ..., tuple[np.ndarray, np.ndarray]], *arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """J x = rhs for the offsets r = p − c of a block, with the collinearity ratio; the sets
+    whose magnitudes leave :func:`_in_range` are redone by ``rescale(*arrays[sets])``."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out, spread, half_tr = _robust_solve(r, rhs)
+        ratio = np.asarray(_spread_ratio(spread, _beta_unscaled(c[..., 0, :], half_tr,
+                                                                r.shape[-2])))
+        ok = _in_range(half_tr, rhs)
+    if not ok.all():
+        bad = ~ok
+        out[bad], ratio[bad] = rescale(*(x[bad] for x in arrays))
+    return out, ratio
+
+
 def _omega_robust_block(p: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r = p - p.mean(axis=-2, keepdims=True)
-    return _robust_solve(r, sum_cross(r, v - v.mean(axis=-2, keepdims=True)))
+    """ω and the collinearity ratio (:func:`_spread_ratio`) of a block of sets."""
+    with np.errstate(over="ignore", invalid="ignore"):  # out-of-range sets are redone
+        c = p.mean(axis=-2, keepdims=True)
+        r = p - c
+        rhs = sum_cross(r, v - v.mean(axis=-2, keepdims=True))
+    return _solve_or_rescale(c, r, rhs, _omega_robust_scaled, p, v)
+
+
+def _omega_robust_scaled(p: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_omega_robust_block` for any magnitudes: offsets scaled exactly to size ~1."""
+    r, EP, nx, nr = centred_normalised(p)
+    rd, EV, _, _ = centred_normalised(v)
+    return _solve_scaled(r, sum_cross(r, rd), EP, nx, nr, EV - EP, "ω", "velocities")
+
+
+def _solve_scaled(r: np.ndarray, rhs: np.ndarray, EP: np.ndarray, nx: np.ndarray,
+                  nr: np.ndarray, E: np.ndarray, what: str,
+                  where: str) -> tuple[np.ndarray, np.ndarray]:
+    """J x = rhs on scaled offsets r (:func:`~kinematics.precision.centred_normalised` gave
+    EP, nx, nr), the result times 2^E, and the collinearity ratio."""
+    out, spread, _ = _robust_solve(r, rhs)
+    ratio = _spread_ratio(spread, beta_batched(nx, nr, EP, r.shape[-2]))
+    with np.errstate(over="ignore"):
+        x = np.ldexp(out, E[..., None])
+    _raise_if_unrepresentable(x, ratio, what, where)
+    return x, ratio
+
+
+def _raise_if_unrepresentable(x: np.ndarray, ratio: np.ndarray, what: str, where: str) -> None:
+    """InputError for sets (not collinear) whose result overflows float64."""
+    bad = ~np.isfinite(x).all(axis=-1) & (ratio >= 1.0)
+    if np.any(bad):
+        raise InputError(f"{what} is beyond the float64 range (about 1.8e308) for at least one "
+                         "set: the data's magnitudes are too far apart", where)
 
 
 def blockwise(kernel, *arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Apply ``kernel(*arrays) -> (x (..., 3), spread (...))`` block by block over the batch.
+    """Apply ``kernel(*arrays) -> (x (..., 3), ratio (...))`` block by block over the batch.
 
     The batch shape is that of ``arrays[0]`` without its last two axes; every array must
     start with it.
@@ -145,22 +233,23 @@ def blockwise(kernel, *arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return kernel(*arrays)
     flat = [a.reshape((size,) + a.shape[len(batch):]) for a in arrays]
     x = np.empty((size, 3))
-    spread = np.empty(size)
+    ratio = np.empty(size)
     for start in range(0, size, CHUNK):
         block = slice(start, start + CHUNK)
-        x[block], spread[block] = kernel(*(a[block] for a in flat))
-    return x.reshape(batch + (3,)), spread.reshape(batch)
+        x[block], ratio[block] = kernel(*(a[block] for a in flat))
+    return x.reshape(batch + (3,)), ratio.reshape(batch)
 
 
 def omega_robust(points: object, velocities: object) -> np.ndarray:
     """ω = 2 J⁻¹ vect(Ṗ Pᵀ) (8.18–8.20); least squares for n > 3. Batches (..., n, 3) allowed.
 
     Uses 2 vect(Ṗ Pᵀ) = Σ (p_i − c) × (ṗ_i − ċ). Raises :class:`CollinearPointsError` if the
-    points (any set of the batch) are collinear or coincident.
+    points (any set of the batch) are collinear or coincident, also to within their round-off
+    (spread below max(COLLINEAR_TOL, 2β_P)); :class:`InputError` if ω overflows float64.
     """
     p, v = _check_pair(points, velocities, ("points", "velocities"))
-    omega, spread = blockwise(_omega_robust_block, p, v)
-    _raise_if_collinear(spread, "the component of ω along their line")
+    omega, ratio = blockwise(_omega_robust_block, p, v)
+    _raise_if_collinear(ratio, "the component of ω along their line")
     return omega
 
 
@@ -168,18 +257,32 @@ def omega_trace(points: object, velocities: object) -> np.ndarray:
     """ω from D ω = vect(Ṗ), D = ½[tr(P)1 − P] (8.9–8.10), for exactly three points.
 
     Raises :class:`FormulationSingularError` when D is singular (reciprocal condition number
-    below ``TRACE_SINGULAR_TOL``), e.g. tr P = 0 or tr P² = tr² P (8.12), which can happen for
-    non-collinear points (Exercise 8.2); the robust form still answers there.
+    below ``TRACE_SINGULAR_TOL``, or below its round-off floor 12β_P), e.g. tr P = 0 or
+    tr P² = tr² P (8.12), which can happen for non-collinear points (Exercise 8.2); the robust
+    form still answers there. Computed on offsets scaled exactly to size ~1.
     """
     p, v = _check_pair(points, velocities, ("points", "velocities"))
     if p.shape[-2] != 3:
         raise InputError(f"the trace form takes exactly 3 points, got {p.shape[-2]}", "points")
-    P, P_dot = P_matrix(p), P_matrix(v)
+    r, EP, nx, nr = centred_normalised(p)
+    rd, EV, _, _ = centred_normalised(v)
+    P, P_dot = np.swapaxes(r, -1, -2), np.swapaxes(rd, -1, -2)
     D = D_matrix(P)
-    if np.any(rcond_frobenius(D) < TRACE_SINGULAR_TOL):
-        raise FormulationSingularError(trace_singularity_reason(P))
-    omega, _ = solve3(D, vect(P_dot))
+    _raise_if_singular_D(D, P, beta_batched(nx, nr, EP, 3))
+    omega_s, _ = solve3(D, vect(P_dot))
+    with np.errstate(over="ignore"):
+        omega = np.ldexp(omega_s, (EV - EP)[..., None])
+    _raise_if_unrepresentable(omega, np.ones(omega.shape[:-1]), "ω", "velocities")
     return omega
+
+
+def _raise_if_singular_D(D: np.ndarray, P: np.ndarray, beta_p: np.ndarray) -> None:
+    """FormulationSingularError naming the first set whose D is singular, also to within the
+    positions' round-off: ‖ΔD‖_F ≤ 2‖ΔP‖_F and ‖D‖_F ≥ ‖P‖_F/2 move rcond by up to 12β_P."""
+    bad = rcond_frobenius(D) < np.maximum(TRACE_SINGULAR_TOL, 12.0 * beta_p)
+    if np.any(bad):
+        k = tuple(int(t) for t in np.argwhere(bad)[0]) if bad.ndim else ()
+        raise FormulationSingularError(trace_singularity_reason(P[k]))
 
 
 def trace_singularity_reason(P: np.ndarray) -> str:
@@ -197,19 +300,33 @@ def trace_singularity_reason(P: np.ndarray) -> str:
             "frame (8.12); the robust form still answers")
 
 
+def _velocity_parts(points: object, velocities: object) -> tuple[np.ndarray, ...]:
+    p, v = _check_pair(points, velocities, ("points", "velocities"))
+    n = p.shape[-2]
+    r, EP, nx, nr = centred_normalised(p)
+    rd, EV, nxd, nrd = centred_normalised(v)
+    return r, rd, nr, nrd, beta_batched(nx, nr, EP, n), beta_batched(nxd, nrd, EV, n)
+
+
 def velocity_compatibility_residual(points: object, velocities: object) -> np.ndarray:
     """‖PᵀṖ + ṖᵀP‖_F / (2‖P‖_F‖Ṗ‖_F) (Theorem 8.2.2, eq. 8.15), in [0, 1]. Batches allowed.
 
-    Relative velocities below ``COMPATIBILITY_TOL`` × the speeds themselves count as zero
-    (a translation), which is compatible: residual 0.
+    Relative velocities at the round-off level of the velocities themselves (β_Ṗ ≥ 1,
+    :mod:`kinematics.precision`) are a translation, which is compatible: residual 0. Compare
+    the residual with max(tol, :func:`velocity_round_off_floor`).
     """
-    p, v = _check_pair(points, velocities, ("points", "velocities"))
-    P, P_dot = P_matrix(p), P_matrix(v)
-    S = np.swapaxes(P, -1, -2) @ P_dot
-    S = S + np.swapaxes(S, -1, -2)
-    nP = np.linalg.norm(P, axis=(-2, -1))
-    nPd = np.linalg.norm(P_dot, axis=(-2, -1))
-    floor = COMPATIBILITY_TOL * np.linalg.norm(v, axis=(-2, -1))
-    denom = 2.0 * nP * nPd
+    r, rd, nr, nrd, _, beta_v = _velocity_parts(points, velocities)
+    K = r @ np.swapaxes(rd, -1, -2)  # PᵀṖ, P's columns being the rows of r
+    S = K + np.swapaxes(K, -1, -2)
+    denom = 2.0 * nr * nrd
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where((nPd > floor) & (denom > 0), np.linalg.norm(S, axis=(-2, -1)) / denom, 0.0)
+        return np.where((beta_v < 1.0) & (denom > 0),
+                        np.linalg.norm(S, axis=(-2, -1)) / denom, 0.0)
+
+
+def velocity_round_off_floor(points: object, velocities: object) -> np.ndarray:
+    """The round-off floor of :func:`velocity_compatibility_residual` (8.15), in [0, 1]:
+    1.01(β_P + β_Ṗ + 3β_Pβ_Ṗ) + 4ε (:func:`kinematics.precision.velocity_floor`). Batches
+    allowed."""
+    _, _, _, _, beta_p, beta_v = _velocity_parts(points, velocities)
+    return np.minimum(velocity_floor(beta_p, beta_v), 1.0)

@@ -52,7 +52,10 @@ def analyze_wrench(points: object, moments: object, *, labels: list[str] | None 
     Computed through :func:`analyze` with the moments in the place of velocities: the
     moment field n(x) = n_O + x × f = n_O − f × x is a velocity field with ω = −f, so
     ω = 2J⁻¹vect(ṖPᵀ) gives −f (½ J f = −vect(M Pᵀ)), Dω = vect(Ṗ) gives D f = −vect(M),
-    and the screw axis of that field is the line of action of least moment.
+    and the screw axis of that field is the line of action of least moment. The tolerance
+    model is the velocities' (:mod:`kinematics.precision`): the verdict is residual ≤
+    max(tol, round-off floor), the floor growing as the moments are large compared with their
+    variation across the points, or the points far from the origin compared with their spread.
     """
     result = analyze(points, moments, labels=labels, tol=tol)
     warnings = _wrench_notes(result)
@@ -109,6 +112,13 @@ def _wrench_notes(result: Analysis) -> list[Note]:
                               f"{fmt(comp.residual)}, tolerance {comp.tolerance:g})"
                               + (": f shown is the best-fitting wrench (least squares)."
                                  if result.omega is not None else ".")))
+        elif code == NoteCode.VELOCITY_ROUND_OFF:
+            notes.append(Note(NoteCode.MOMENTS_ROUND_OFF,
+                              "The moments' own precision limits the compatibility test: "
+                              f"residuals up to {fmt(result.velocity.round_off_floor)} are "
+                              "round-off here (large moments, or points far from the origin, "
+                              "compared with how the moments vary), above the tolerance "
+                              f"{result.velocity.tolerance:g}."))
         elif code in (NoteCode.TRACE_SINGULAR, NoteCode.TRACE_NEARLY_SINGULAR):
             notes.append(note)
         # LEAST_SQUARES and the motion-only notes say nothing about a wrench.

@@ -32,6 +32,11 @@ def test_analyze_agrees_with_the_reference_implementation(seed, n, noise, with_a
     same(ours.omega, ref.omega, scale)
     assert ours.velocity.compatible == ref.velocity.compatible
     same(ours.velocity.residual, ref.velocity.residual, 1.0)
+    same(ours.velocity.round_off_floor, ref.velocity.round_off_floor, 1.0)
+    same([pc.difference for pc in ours.velocity.pairs],
+         [pc.difference for pc in ref.velocity.pairs], scale)
+    same([pc.round_off_floor for pc in ours.velocity.pairs],
+         [pc.round_off_floor for pc in ref.velocity.pairs], 1.0)
     assert [pc[:2] for pc in ours.velocity.mismatched_pairs] == \
         [pc[:2] for pc in ref.velocity.mismatched_pairs]
     same(ours.screw_axis.point, ref.screw_axis.point, 1.0)
@@ -46,5 +51,10 @@ def test_analyze_agrees_with_the_reference_implementation(seed, n, noise, with_a
         same(ours.omega_dot, ref.omega_dot, scale**2)
         assert ours.acceleration.compatible == ref.acceleration.compatible
         same(ours.acceleration.residual, ref.acceleration.residual, 1.0)
+        same(ours.acceleration.round_off_floor, ref.acceleration.round_off_floor, 1.0)
+        same([pc.difference for pc in ours.acceleration.pairs],
+             [pc.difference for pc in ref.acceleration.pairs], scale**2)
+        same([pc.required for pc in ours.acceleration.pairs],
+             [pc.required for pc in ref.acceleration.pairs], scale**2)
         assert [pc[:2] for pc in ours.acceleration.mismatched_pairs] == \
             [pc[:2] for pc in ref.acceleration.mismatched_pairs]
