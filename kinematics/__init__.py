@@ -1,7 +1,9 @@
 """Rigid-body kinematics from point data: chapter 8 of Angeles, *Fundamentals of Robotic
 Mechanical Systems*, as pure functions on numpy arrays (no UI).
 
-Start with :func:`analyze`; the building blocks are in :mod:`kinematics.matrices`,
+Start with :func:`analyze`; its tolerance model (round-off floors beside ``tol``, exact
+power-of-two scaling) is :mod:`kinematics.precision`, its verdicts and pair diagnosis
+:mod:`kinematics.compat`; the building blocks are in :mod:`kinematics.matrices`,
 :mod:`kinematics.velocity`, :mod:`kinematics.acceleration`, :mod:`kinematics.screw`,
 :mod:`kinematics.bodyset`, :mod:`kinematics.wrench` and :mod:`kinematics.spherical`; exact
 input and display in :mod:`kinematics.exact` and :mod:`kinematics.symbolic`.
@@ -9,6 +11,7 @@ input and display in :mod:`kinematics.exact` and :mod:`kinematics.symbolic`.
 
 from kinematics.acceleration import (
     acceleration_compatibility_residual,
+    acceleration_round_off_floor,
     omega_dot_robust,
     omega_dot_trace,
 )
@@ -30,7 +33,12 @@ from kinematics.results import (
     TraceForm,
 )
 from kinematics.screw import screw_axis
-from kinematics.velocity import omega_robust, omega_trace, velocity_compatibility_residual
+from kinematics.velocity import (
+    omega_robust,
+    omega_trace,
+    velocity_compatibility_residual,
+    velocity_round_off_floor,
+)
 from kinematics.wrench import WrenchAnalysis, analyze_wrench
 
 __all__ = [
@@ -48,6 +56,7 @@ __all__ = [
     "TraceForm",
     "WrenchAnalysis",
     "acceleration_compatibility_residual",
+    "acceleration_round_off_floor",
     "analyze",
     "analyze_wrench",
     "omega_dot_robust",
@@ -56,4 +65,5 @@ __all__ = [
     "omega_trace",
     "screw_axis",
     "velocity_compatibility_residual",
+    "velocity_round_off_floor",
 ]
