@@ -200,8 +200,7 @@ def analyze(
     omega_zero = translation and omega_s is not None
     null_v = None
     if omega_s is not None and not translation:  # Theorem 8.2.1: Ṗᵀω = 0
-        null_v = math.sqrt(v3.sum_dot_sq(rd, omega_s)) / (nPd * v3.norm(omega_s)) \
-            if any(omega_s) else None
+        null_v = v3.null_residual(rd, nPd, omega_s)
 
     velocity = compatibility(
         S_v, 2.0 * nP * nPd, floor_v, v_pairs, sum([K[i][i] for i in range(n)]), null_v, tol,
@@ -247,13 +246,12 @@ def analyze(
     axis: ScrewAxis | None = None
     min_set = None
     if omega_s is not None and not omega_zero:
-        w2 = v3.dot(omega_s, omega_s)
-        nw = math.sqrt(w2)
+        nw = v3.norm(omega_s)
         e_dir = v3.scale(1.0 / nw, omega_s)
         cv = V.c  # ċ in units of 2^V.e
-        pitch_s = v3.dot(omega_s, cv) / w2
+        pitch_s = v3.dot(e_dir, cv) / nw  # ω·ċ/‖ω‖², without squaring ω
         E_off = V.e - EW  # pitch and the offset ω × ċ / ‖ω‖² are lengths: units 2^E_off
-        offset = v3.scale(1.0 / w2, v3.cross(omega_s, cv))
+        offset = v3.scale(1.0 / nw, v3.cross(e_dir, cv))
         cp = P.c
         c_perp = v3.sub(cp, v3.scale(v3.dot(cp, e_dir), e_dir))  # units 2^P.e
         Em = max(E_off, P.e)
@@ -304,10 +302,8 @@ def analyze(
             if not collinear:
                 # 2 vect(P̈Pᵀ − Ω²R) = Σ r_i × w_i (8.32)
                 omega_dot_s = J_inv @ v3.sum_cross(r, w_cols)
-                nw_ = math.sqrt(v3.sumsq(w_cols))
-                nwd = v3.norm(omega_dot_s)
-                if nw_ > 0 and nwd > 0:  # Theorem 8.3.1: Wᵀω̇ = 0
-                    null_a = math.sqrt(v3.sum_dot_sq(w_cols, omega_dot_s)) / (nw_ * nwd)
+                # Theorem 8.3.1: Wᵀω̇ = 0
+                null_a = v3.null_residual(w_cols, math.sqrt(v3.sumsq(w_cols)), omega_dot_s)
                 omega_dot = from_scaled(omega_dot_s, EU - P.E, "ω̇", "accelerations")
         acceleration = compatibility(
             S_a, pa + vv, floor_a, a_pairs,

@@ -37,7 +37,18 @@ def cross(a: Sequence[float], b: Sequence[float]) -> Vec:
 
 
 def norm(a: Sequence[float]) -> float:
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    """‖a‖ without overflow or underflow in the squares (``math.hypot``)."""
+    return math.hypot(a[0], a[1], a[2])
+
+
+def null_residual(rows: Sequence[Sequence[float]], norm_rows: float,
+                  w: Sequence[float]) -> float | None:
+    """‖Aᵀw‖ / (‖A‖‖w‖) for the matrix A with these columns (Theorems 8.2.1 and 8.3.1), with
+    w normalised first (no underflow for tiny w); None when w or A is zero."""
+    nw = norm(w)
+    if nw == 0.0 or norm_rows == 0.0:
+        return None
+    return math.sqrt(sum_dot_sq(rows, scale(1.0 / nw, w))) / norm_rows
 
 
 def mean(rows: Sequence[Sequence[float]]) -> Vec:

@@ -111,7 +111,9 @@ def _robust_solve(r: np.ndarray,
     det = j00 * a00 + j01 * a01 + j02 * a02
     half_tr = xx + yy + zz
     b0, b1, b2 = rhs[..., 0], rhs[..., 1], rhs[..., 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # A det J so small that 1/det overflows belongs to collinear points (spread ~0): those
+    # results are discarded by the callers.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inv_det = 1.0 / det
         out = np.stack([(a00 * b0 + a01 * b1 + a02 * b2) * inv_det,
                         (a01 * b0 + a11 * b1 + a12 * b2) * inv_det,

@@ -437,3 +437,53 @@ def test_analysis_results_carry_real_types() -> None:
 
     hints = typing.get_type_hints(Analysis)
     assert "MinSpeedSet" in str(hints["min_speed_set"])
+
+
+# ----------------------------------------------------------------- any finite input
+
+finite = st.floats(allow_nan=False, allow_infinity=False)  # subnormals and ±1.8e308 included
+
+
+@st.composite
+def any_rows(draw, n: int) -> np.ndarray:
+    return np.array(draw(st.lists(st.lists(finite, min_size=3, max_size=3), min_size=n,
+                                  max_size=n)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.data(), n=st.integers(3, 5), with_acc=st.booleans(), with_o=st.booleans())
+def test_any_finite_input_gets_a_finite_analysis_or_an_input_error(data, n, with_acc, with_o):
+    p, v = data.draw(any_rows(n)), data.draw(any_rows(n))
+    a = data.draw(any_rows(n)) if with_acc else None
+    o = data.draw(any_rows(1))[0] if with_o else None
+    try:
+        result = analyze(p, v, a, fixed_point=o)
+    except InputError as exc:
+        assert exc.where in ("points", "velocities", "accelerations")
+        return
+    assert_all_finite(result)
+    json.dumps(result.to_json(), allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(data=st.data(), n=st.integers(3, 4))
+def test_batched_functions_on_any_finite_input_answer_finitely_or_raise_a_kinematics_error(
+        data, n) -> None:
+    from kinematics import KinematicsError
+
+    p, v, a = data.draw(any_rows(n)), data.draw(any_rows(n)), data.draw(any_rows(n))
+    w = data.draw(any_rows(1))[0]
+    calls = [(omega_robust, (p, v)), (omega_dot_robust, (p, a, w)),
+             (velocity_compatibility_residual, (p, v)), (velocity_round_off_floor, (p, v)),
+             (acceleration_compatibility_residual, (p, v, a)),
+             (acceleration_round_off_floor, (p, v, a))]
+    if n == 3:
+        calls += [(omega_trace, (p, v)), (omega_dot_trace, (p, a, w))]
+    for f, args in calls:
+        try:
+            out = f(*args)
+        except KinematicsError:
+            continue
+        assert np.all(np.isfinite(out)), f.__name__
+        if f.__name__.endswith(("residual", "floor")):
+            assert 0.0 <= float(out) <= 1.0 + 1e-12, f.__name__
