@@ -35,6 +35,7 @@ from kinematics.velocity import (
     _solve_or_rescale,
     _solve_scaled,
     blockwise,
+    centroid_n,
     sum_cross,
 )
 
@@ -59,10 +60,10 @@ def W_matrix(P: np.ndarray, P_ddot: np.ndarray, omega: np.ndarray) -> np.ndarray
 
 def _omega_dot_block(p: np.ndarray, a: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(over="ignore", invalid="ignore"):  # out-of-range sets are redone
-        c = p.mean(axis=-2, keepdims=True)
+        c = centroid_n(p)
         r = p - c
         w_b = np.broadcast_to(w[..., None, :], r.shape)
-        w_cols = (a - a.mean(axis=-2, keepdims=True)) - cross(w_b, cross(w_b, r))
+        w_cols = (a - centroid_n(a)) - cross(w_b, cross(w_b, r))
         rhs = sum_cross(r, w_cols)
     return _solve_or_rescale(c, r, rhs, _omega_dot_scaled, p, a, w)
 

@@ -29,7 +29,6 @@ from kinematics import vec3 as v3
 from kinematics.bodyset import min_speed_set
 from kinematics.compat import (
     AccelerationUnits,
-    PairGeometry,
     Subscripts,
     acceleration_message,
     acceleration_pairs,
@@ -174,8 +173,7 @@ def analyze(
     # --- Velocity compatibility (Thm 8.2.2, 8.2.3) and the pair diagnosis (Example 8.2.1) ---
     K = v3.gram(r, rd)  # PᵀṖ
     S_v = [[K[i][j] + K[j][i] for j in range(n)] for i in range(n)]  # (8.15)
-    geom = PairGeometry(P, V)
-    v_pairs = velocity_pairs(geom, tol, translation)
+    v_pairs, geometry = velocity_pairs(P, V, tol, translation)
     floor_v = velocity_floor(P.beta, V.beta)
 
     # --- ω, robust form (8.18–8.20): J ω = Σ r_i × ṙ_i = 2 vect(Ṗ Pᵀ) ---
@@ -287,7 +285,7 @@ def analyze(
                for i in range(n)]  # (8.28)
         pa, vv = 2.0 * nP * math.sqrt(A.s2) * k_a, 2.0 * V.s2 * k_w
         floor_a = acceleration_floor(pa, vv, P.beta, V.beta, A.beta)
-        a_pairs = acceleration_pairs(geom, A, units, tol)
+        a_pairs = acceleration_pairs(geometry, V, A, units, tol)
         null_a = None
         if omega_s is not None:
             # columns of W = P̈ − Ω²P (8.24b), Ω²x = ω × (ω × x) = (ω·x)ω − ‖ω‖²x, in 2^EU

@@ -71,36 +71,48 @@ def _pow2(E: int) -> float:
     return POW2[E + 1022] if -1022 <= E <= 1023 else 0.0
 
 
-def _check_finite(overflow: bool, total: float, values: list[float], what: str,
+def _check_finite(overflow: bool, total: float, checks: list[PairCheck], what: str,
                   where: str) -> None:
     """InputError naming ``what`` if ldexp overflowed, or if the sum ``total`` of the values
-    computed is not finite and one of ``values`` is not (a finite sum is the cheap case)."""
-    if overflow or (not math.isfinite(total) and not all(map(math.isfinite, values))):
+    computed is not finite and one of the checks' numbers is not (a finite sum is the cheap,
+    common case)."""
+    if overflow or (not math.isfinite(total) and not all(
+            map(math.isfinite, (x for pc in checks for x in pc[2:5] + pc[7:])))):
         raise InputError(f"{what} is beyond the float64 range (about 1.8e308)", where)
 
 
-def _components(u0: float, u1: float, u2: float, xi: Sequence[float], xj: Sequence[float],
-                k: float, e: int) -> tuple[float, float]:
-    """u·x_i and u·x_j in true units (rows in units 2^e, k = 2^e or 0)."""
-    a = u0 * xi[0] + u1 * xi[1] + u2 * xi[2]
-    b = u0 * xj[0] + u1 * xj[1] + u2 * xj[2]
-    return (a * k, b * k) if k else (math.ldexp(a, e), math.ldexp(b, e))
+_new_pair = functools.partial(tuple.__new__, PairCheck)
+"""PairCheck from a tuple of its fields, without the Python-level ``__new__`` (hot loops)."""
 
 
-class PairGeometry:
-    """What the velocity and acceleration pair checks share, computed once per pair (i < j):
-    the unit vector u along p_j − p_i, 1/L (L = ‖p_j − p_i‖ in the units of P's offsets), the
-    velocity difference e = ṗ_j − ṗ_i (units of Ṗ's offsets), ‖e‖, and the relative error of u,
-    DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L. Differences are taken of the rows themselves, then scaled
-    exactly: they carry one rounding, relative to the difference."""
+Geometry = list[tuple[int, int, float, float, float, float, float, float]]
+"""Per pair (i < j): i, j, the unit vector u along p_j − p_i, 1/L (L = ‖p_j − p_i‖ in the units
+of P's offsets), ‖ṗ_j − ṗ_i‖ (units of Ṗ's offsets) and the relative error of u,
+DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L: what the acceleration checks reuse."""
 
-    __slots__ = ("rows", "P", "V")
 
-    def __init__(self, P: Centred, V: Centred) -> None:
-        self.P, self.V = P, V
-        n = P.n
-        pr, vr, kp, kv, pn = P.rows, V.rows, P.k, V.k, P.norms
-        rows = []
+def velocity_pairs(P: Centred, V: Centred, tol: float,
+                   translation: bool) -> tuple[tuple[PairCheck, ...], Geometry]:
+    """The components of ṗ_i and ṗ_j along each line P_iP_j, which rigidity needs equal
+    (Example 8.2.1 (a)), and the pairs' :data:`Geometry`.
+
+    ``difference`` = u·(ṗ_j − ṗ_i), from the difference of the rows (one rounding, relative to
+    the difference, then an exact scaling); its round-off floor is DATA_PRECISION·(‖ṗ_i‖ +
+    ‖ṗ_j‖) + ‖ṗ_j − ṗ_i‖·(DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L + 3ε) (the data's errors moved
+    through the difference and u, plus the arithmetic); both are divided by the rms relative
+    speed ‖Ṗ‖_F/√n. In a translation (relative velocities at round-off, ``translation``)
+    every pair agrees and the mismatches are 0.
+    """
+    n = P.n
+    pr, vr, kp, kv, pn, vn = P.rows, V.rows, P.k, V.k, P.norms, V.norms
+    rms = math.sqrt(V.s2 / n)
+    inv_rms = 1.0 / rms if rms > 0.0 and not translation else 0.0
+    ke, kE, e, E = _pow2(V.e), _pow2(V.E), V.e, V.E
+    checks = []
+    geometry = []
+    total = 0.0
+    overflow = False
+    try:
         for i in range(n):
             pi0, pi1, pi2 = pr[i]
             vi0, vi1, vi2 = vr[i]
@@ -109,47 +121,27 @@ class PairGeometry:
                 d0, d1, d2 = (pj[0] - pi0) * kp, (pj[1] - pi1) * kp, (pj[2] - pi2) * kp
                 length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
                 inv = 1.0 / length if length > 0.0 else 0.0
+                u0, u1, u2 = d0 * inv, d1 * inv, d2 * inv
                 e0, e1, e2 = (vj[0] - vi0) * kv, (vj[1] - vi1) * kv, (vj[2] - vi2) * kv
-                rows.append((i, j, d0 * inv, d1 * inv, d2 * inv, inv, e0, e1, e2,
-                             math.sqrt(e0 * e0 + e1 * e1 + e2 * e2), _D * (pn[i] + pn[j]) * inv))
-        self.rows = rows
-
-
-def velocity_pairs(geom: PairGeometry, tol: float,
-                   translation: bool) -> tuple[PairCheck, ...]:
-    """The components of ṗ_i and ṗ_j along each line P_iP_j, which rigidity needs equal.
-
-    ``difference`` = u·(ṗ_j − ṗ_i); its round-off floor is DATA_PRECISION·(‖ṗ_i‖ + ‖ṗ_j‖)
-    + ‖ṗ_j − ṗ_i‖·(DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L + 3ε) (the data's errors moved through
-    the difference and u, plus the arithmetic); both are divided by the rms relative speed
-    ‖Ṗ‖_F/√n. In a translation (relative velocities at round-off, ``translation``) every pair
-    agrees and the mismatches are 0.
-    """
-    V = geom.V
-    vr, vn = V.rows, V.norms
-    rms = math.sqrt(V.s2 / V.n)
-    inv_rms = 1.0 / rms if rms > 0.0 and not translation else 0.0
-    ke, kE, e, E = _pow2(V.e), _pow2(V.E), V.e, V.E
-    checks = []
-    total = 0.0
-    overflow = False
-    try:
-        for i, j, u0, u1, u2, _, e0, e1, e2, le, rel_u in geom.rows:
-            vi, vj = vr[i], vr[j]
-            m = u0 * e0 + u1 * e1 + u2 * e2
-            mismatch = abs(m) * inv_rms
-            pair_floor = (_D * (vn[i] + vn[j]) + le * (rel_u + 3.0 * EPS)) * inv_rms
-            agrees = translation or mismatch <= tol or mismatch <= pair_floor
-            along_i, along_j = _components(u0, u1, u2, vi, vj, ke, e)
-            diff = m * kE if kE else math.ldexp(m, E)
-            total += along_i + along_j + diff
-            checks.append(PairCheck(i, j, along_i, along_j, 0.0, mismatch, agrees, diff,
-                                    pair_floor))
+                le = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+                rel_u = _D * (pn[i] + pn[j]) * inv
+                geometry.append((i, j, u0, u1, u2, inv, le, rel_u))
+                m = u0 * e0 + u1 * e1 + u2 * e2
+                mismatch = abs(m) * inv_rms
+                pair_floor = (_D * (vn[i] + vn[j]) + le * (rel_u + 3.0 * EPS)) * inv_rms
+                along_i = u0 * vi0 + u1 * vi1 + u2 * vi2
+                along_j = u0 * vj[0] + u1 * vj[1] + u2 * vj[2]
+                along_i, along_j = (along_i * ke, along_j * ke) if ke else \
+                    (math.ldexp(along_i, e), math.ldexp(along_j, e))
+                diff = m * kE if kE else math.ldexp(m, E)
+                total += along_i + along_j + diff
+                checks.append(_new_pair((
+                    i, j, along_i, along_j, 0.0, mismatch,
+                    translation or mismatch <= tol or mismatch <= pair_floor, diff, pair_floor)))
     except OverflowError:
         overflow = True
-    _check_finite(overflow, total, [x for pc in checks for x in (pc[2], pc[3], pc[7])],
-                  "a velocity component or difference", "velocities")
-    return tuple(checks)
+    _check_finite(overflow, total, checks, "a velocity component or difference", "velocities")
+    return tuple(checks), geometry
 
 
 class AccelerationUnits:
@@ -173,7 +165,7 @@ class AccelerationUnits:
                       + (V.s2 / n / rms_r * self.k_w if rms_r > 0.0 else 0.0))
 
 
-def acceleration_pairs(geom: PairGeometry, A: Centred, units: AccelerationUnits,
+def acceleration_pairs(geometry: Geometry, V: Centred, A: Centred, units: AccelerationUnits,
                        tol: float) -> tuple[PairCheck, ...]:
     """u·(p̈_j − p̈_i) against ``required`` = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖, the derivative of
     (p_j − p_i)·(ṗ_j − ṗ_i) = 0, for each pair.
@@ -183,7 +175,7 @@ def acceleration_pairs(geom: PairGeometry, A: Centred, units: AccelerationUnits,
     + δ²(‖ṗ_i‖ + ‖ṗ_j‖)² + ‖Δṗ‖²(δ(‖p_i‖ + ‖p_j‖)/L + 4ε)]/L, δ = DATA_PRECISION, L the
     pair's distance; divided by the acceleration scale of :class:`AccelerationUnits`.
     """
-    vn = geom.V.norms
+    vn = V.norms
     ar, ka, an = A.rows, A.k, A.norms
     k_a, k_w = units.k_a, units.k_w
     inv_scale = 1.0 / units.scale if units.scale > 0.0 else 0.0
@@ -192,7 +184,7 @@ def acceleration_pairs(geom: PairGeometry, A: Centred, units: AccelerationUnits,
     total = 0.0
     overflow = False
     try:
-        for i, j, u0, u1, u2, inv, _, _, _, le, rel_u in geom.rows:
+        for i, j, u0, u1, u2, inv, le, rel_u in geometry:
             ai, aj = ar[i], ar[j]
             g0, g1, g2 = (aj[0] - ai[0]) * ka, (aj[1] - ai[1]) * ka, (aj[2] - ai[2]) * ka
             lg = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
@@ -204,19 +196,22 @@ def acceleration_pairs(geom: PairGeometry, A: Centred, units: AccelerationUnits,
                      + k_w * inv * (2.0 * le * dv + dv * dv + le * le * rel))
             mismatch = abs(got - need) * inv_scale
             pair_floor = floor * inv_scale
-            along_i, along_j = _components(u0, u1, u2, ai, aj, ke, e)
+            along_i = u0 * ai[0] + u1 * ai[1] + u2 * ai[2]
+            along_j = u0 * aj[0] + u1 * aj[1] + u2 * aj[2]
+            along_i, along_j = (along_i * ke, along_j * ke) if ke else \
+                (math.ldexp(along_i, e), math.ldexp(along_j, e))
             if kU:
                 need, got = need * kU, got * kU
             else:
                 need, got = math.ldexp(need, EU), math.ldexp(got, EU)
             total += along_i + along_j + need + got
-            checks.append(PairCheck(i, j, along_i, along_j, need, mismatch,
-                                    mismatch <= tol or mismatch <= pair_floor, got, pair_floor))
+            checks.append(_new_pair((i, j, along_i, along_j, need, mismatch,
+                                     mismatch <= tol or mismatch <= pair_floor, got,
+                                     pair_floor)))
     except OverflowError:
         overflow = True
-    _check_finite(overflow, total, [x for pc in checks for x in (pc[2], pc[3], pc[4], pc[7])],
-                  "an acceleration component, or the relative acceleration rigidity requires",
-                  "accelerations")
+    _check_finite(overflow, total, checks, "an acceleration component, or the relative "
+                  "acceleration rigidity requires", "accelerations")
     return tuple(checks)
 
 

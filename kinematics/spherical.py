@@ -24,7 +24,6 @@ import numpy as np
 from kinematics import vec3 as v3
 from kinematics.compat import (
     AccelerationUnits,
-    PairGeometry,
     Subscripts,
     acceleration_message,
     acceleration_pairs,
@@ -129,12 +128,11 @@ def spherical_compatibility(
     Pa, Va = Centred([*pl, ol]), Centred([*vl, zero])
     aug = [*labels, "O"]
     sub = Subscripts(aug)
-    geom = PairGeometry(Pa, Va)
-    v_pairs = velocity_pairs(geom, tol, Va.beta >= 1.0)
+    v_pairs, geometry = velocity_pairs(Pa, Va, tol, Va.beta >= 1.0)
     pairs: tuple[PairCheck, ...] = v_pairs
     if accelerations is not None:
         Aa = Centred([*accelerations.tolist(), zero])
-        pairs += acceleration_pairs(geom, Aa, AccelerationUnits(Pa, Va, Aa), tol)
+        pairs += acceleration_pairs(geometry, Va, Aa, AccelerationUnits(Pa, Va, Aa), tol)
     of_velocities = {id(pc) for pc in v_pairs}
 
     def message(pc: PairCheck) -> str:

@@ -98,8 +98,8 @@ def _robust_solve(r: np.ndarray,
     moderate size (:func:`_in_range`): the products reach ‖r‖⁶.
     """
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
-    xx, yy, zz = (x * x).sum(-1), (y * y).sum(-1), (z * z).sum(-1)
-    xy, xz, yz = (x * y).sum(-1), (x * z).sum(-1), (y * z).sum(-1)
+    xx, yy, zz = _dot_n(x, x), _dot_n(y, y), _dot_n(z, z)
+    xy, xz, yz = _dot_n(x, y), _dot_n(x, z), _dot_n(y, z)
     j00, j11, j22 = yy + zz, xx + zz, xx + yy
     j01, j02, j12 = -xy, -xz, -yz
     a00 = j11 * j22 - j12 * j12  # adjugate of the symmetric J
@@ -128,9 +128,9 @@ _RHS_RANGE = (2.0**-500, 2.0**500)
 
 def _in_range(half_tr: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Sets whose unscaled arithmetic in :func:`_robust_solve` neither overflows nor underflows:
-    ‖P‖² in [2⁻²⁰⁰, 2²⁰⁰] (so det J, adj J are within 2^±700) and the right-hand side zero or
-    within [2⁻⁵⁰⁰, 2⁵⁰⁰] (so adj J · rhs is within 2^±1200 … checked finite and normal)."""
-    big = np.abs(rhs).max(axis=-1)
+    ‖P‖² in [2⁻²⁰⁰, 2²⁰⁰] (so det J and adj J are within 2^±700) and the right-hand side zero
+    or of 1-norm within [2⁻⁵⁰⁰, 2⁵⁰⁰] (so adj J · rhs / det J stays in the normal range)."""
+    big = np.abs(rhs[..., 0]) + np.abs(rhs[..., 1]) + np.abs(rhs[..., 2])
     return ((half_tr >= _HALF_TR_RANGE[0]) & (half_tr <= _HALF_TR_RANGE[1])
             & (((big >= _RHS_RANGE[0]) & (big <= _RHS_RANGE[1])) | (big == 0.0)))
 
@@ -145,7 +145,7 @@ def _beta_unscaled(c: np.ndarray, half_tr: np.ndarray, n: int) -> np.ndarray:
     """β_P of :mod:`kinematics.precision` from the centroid c and ‖P‖² (in range)."""
     coeff = DATA_PRECISION + (n + 2) * EPS / 2
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return coeff * np.sqrt(1.0 + n * np.sum(c * c, axis=-1) / half_tr)
+        return coeff * np.sqrt(1.0 + n * _dot_n(c, c) / half_tr)
 
 
 def _raise_if_collinear(ratio: np.ndarray, what: str) -> None:
@@ -158,12 +158,29 @@ def _raise_if_collinear(ratio: np.ndarray, what: str) -> None:
         )
 
 
+def _dot_n(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Σ_i x_i y_i over the last (points) axis: ``einsum`` is several times faster than
+    ``(x * y).sum(-1)`` on a short last axis."""
+    return np.einsum("...i,...i->...", x, y)
+
+
+def centroid_n(x: np.ndarray) -> np.ndarray:
+    """The mean over the points axis (-2), keeping it (..., 1, 3): a loop over the n points of
+    whole-batch additions, several times faster than ``mean(axis=-2)`` on a short axis."""
+    n = x.shape[-2]
+    c = x[..., 0, :].copy()
+    for k in range(1, n):
+        c += x[..., k, :]
+    c /= n
+    return c[..., None, :]
+
+
 def sum_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Σ_i a_i × b_i over the points axis (-2): equals 2 vect(B Aᵀ) for matrices of columns."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([(a1 * b2 - a2 * b1).sum(-1), (a2 * b0 - a0 * b2).sum(-1),
-                     (a0 * b1 - a1 * b0).sum(-1)], axis=-1)
+    return np.stack([_dot_n(a1, b2) - _dot_n(a2, b1), _dot_n(a2, b0) - _dot_n(a0, b2),
+                     _dot_n(a0, b1) - _dot_n(a1, b0)], axis=-1)
 
 
 CHUNK = 1 << 14
@@ -189,9 +206,9 @@ def _solve_or_rescale(c: np.ndarray, r: np.ndarray, rhs: np.ndarray, rescale: Ca
 def _omega_robust_block(p: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """ω and the collinearity ratio (:func:`_spread_ratio`) of a block of sets."""
     with np.errstate(over="ignore", invalid="ignore"):  # out-of-range sets are redone
-        c = p.mean(axis=-2, keepdims=True)
+        c = centroid_n(p)
         r = p - c
-        rhs = sum_cross(r, v - v.mean(axis=-2, keepdims=True))
+        rhs = sum_cross(r, v - centroid_n(v))
     return _solve_or_rescale(c, r, rhs, _omega_robust_scaled, p, v)
 
 
