@@ -129,11 +129,20 @@ def analyze(
     ``points``, ``velocities`` and ``accelerations`` are (n, 3) arrays (rows are points).
     ``body`` is a mesh with ``vertices`` and ``faces`` (e.g. a ``trimesh.Trimesh``): its
     minimum-speed set is computed. ``fixed_point`` adds the spherical-motion test of
-    Exercise 8.6. ``tol`` is the dimensionless tolerance of every compatibility verdict.
+    Exercise 8.6. ``tol`` is the dimensionless tolerance for measurement noise: each test
+    (8.15), (8.28), Exercise 8.6 passes when its residual is at most max(tol, its round-off
+    floor), the floor (``Compatibility.round_off_floor``) being what the data's own precision
+    cannot resolve (:mod:`kinematics.precision`); a ``*_ROUND_OFF`` note says when the floor
+    is the larger.
+
+    ω is 0 (``omega_zero``, a translation) only when the relative velocities vanish to within
+    their round-off, or when the best fit of incompatible data is below its own round-off.
 
     Malformed input raises :class:`~kinematics.errors.InputError` naming the offending
-    value; collinear points are legitimate data: ``collinear`` is set, ω is ``None`` and a
-    warning says why.
+    value, and so does a result float64 cannot hold (e.g. ω beyond 1.8e308 for velocities of
+    1e300 over distances of 1e-300); collinear points are legitimate data: ``collinear`` is
+    set (also for points collinear to within their round-off), ω is ``None`` and a warning
+    says why.
     """
     if not isinstance(tol, (int, float)) or not math.isfinite(tol) or not 0 < tol < 1:
         raise InputError(f"expected a tolerance between 0 and 1, got {tol!r}", "tol")

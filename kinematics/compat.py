@@ -94,7 +94,8 @@ DATA_PRECISION·(‖p_i‖ + ‖p_j‖)/L: what the acceleration checks reuse.""
 def velocity_pairs(P: Centred, V: Centred, tol: float,
                    translation: bool) -> tuple[tuple[PairCheck, ...], Geometry]:
     """The components of ṗ_i and ṗ_j along each line P_iP_j, which rigidity needs equal
-    (Example 8.2.1 (a)), and the pairs' :data:`Geometry`.
+    (the pairwise form of 8.13–8.15: |p_j − p_i| constant; Example 8.2.1 (a)), and the
+    pairs' :data:`Geometry`.
 
     ``difference`` = u·(ṗ_j − ṗ_i), from the difference of the rows (one rounding, relative to
     the difference, then an exact scaling); its round-off floor is DATA_PRECISION·(‖ṗ_i‖ +
@@ -168,7 +169,7 @@ class AccelerationUnits:
 def acceleration_pairs(geometry: Geometry, V: Centred, A: Centred, units: AccelerationUnits,
                        tol: float) -> tuple[PairCheck, ...]:
     """u·(p̈_j − p̈_i) against ``required`` = −‖ṗ_j − ṗ_i‖² / ‖p_j − p_i‖, the derivative of
-    (p_j − p_i)·(ṗ_j − ṗ_i) = 0, for each pair.
+    (p_j − p_i)·(ṗ_j − ṗ_i) = 0, for each pair (the pairwise form of 8.28).
 
     Round-off floor (first order, with the square of the velocity error kept):
     δ(‖p̈_i‖ + ‖p̈_j‖) + ‖Δp̈‖(δ(‖p_i‖ + ‖p_j‖)/L + 4ε) + [2‖Δṗ‖δ(‖ṗ_i‖ + ‖ṗ_j‖)
@@ -216,6 +217,7 @@ def acceleration_pairs(geometry: Geometry, V: Centred, A: Centred, units: Accele
 
 
 def frobenius(S: list[list[float]]) -> float:
+    """‖S‖_F of a matrix given as rows."""
     return math.sqrt(sum([x * x for row in S for x in row]))
 
 

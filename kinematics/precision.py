@@ -223,11 +223,6 @@ def acceleration_floor(pa: float, vv: float, beta_p: float, beta_v: float,
     return 1.01 * num / denom + 5.0 * EPS
 
 
-def pow2(e: int) -> float:
-    """2^e as a float: 0 below the subnormal range; raises OverflowError above 2^1023."""
-    return math.ldexp(1.0, e)
-
-
 def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:
     """The 3-vector x · 2^e in true units; :class:`InputError` naming ``what`` if it
     overflows float64 (below the normal range it rounds, as float arithmetic does)."""
@@ -241,7 +236,7 @@ def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray
             return np.array([math.ldexp(t, e) for t in x])
         except OverflowError:
             pass
-    raise InputError(f"{what} would be about {_order(x, e)}, beyond the float64 range "
+    raise InputError(f"{what} would be about {magnitude(x, e)}, beyond the float64 range "
                      "(about 1.8e308): the data's magnitudes are too far apart", where)
 
 
@@ -250,22 +245,18 @@ def scalar_from_scaled(x: float, e: int, what: str, where: str) -> float:
     try:
         return math.ldexp(x, e)
     except OverflowError:
-        raise InputError(f"{what} would be about {_order((x,), e)}, beyond the float64 range "
+        raise InputError(f"{what} would be about {magnitude((x,), e)}, beyond the float64 range "
                          "(about 1.8e308): the data's magnitudes are too far apart",
                          where) from None
 
 
-def _order(x: Sequence[float], e: int) -> str:
-    """'1e+400'-style order of magnitude of ‖x‖·2^e, for messages."""
+def magnitude(x: Sequence[float], e: int) -> str:
+    """The order of magnitude of ‖x‖·2^e, e.g. '1e+400', for messages about values float64
+    cannot hold."""
     big = max(abs(t) for t in x)
     if big == 0.0:
         return "0"
     return f"1e{math.floor(math.log10(big) + e * math.log10(2.0)):+d}"
-
-
-def magnitude(x: Sequence[float], e: int) -> str:
-    """Order of magnitude of ‖x‖·2^e, e.g. '1e-400' (for messages about unrepresentable values)."""
-    return _order(x, e)
 
 
 # --------------------------------------------------------------------------- batched (numpy)

@@ -51,12 +51,6 @@ def null_residual(rows: Sequence[Sequence[float]], norm_rows: float,
     return math.sqrt(sum_dot_sq(rows, scale(1.0 / nw, w))) / norm_rows
 
 
-def mean(rows: Sequence[Sequence[float]]) -> Vec:
-    n = len(rows)
-    sx, sy, sz = map(sum, zip(*rows))
-    return (sx / n, sy / n, sz / n)
-
-
 class Inverse:
     """M⁻¹ by the adjugate, kept to solve several right-hand sides (``M_inv @ b``).
 
@@ -140,15 +134,3 @@ def sum_dot_sq(rows: Sequence[Sequence[float]], w: Sequence[float]) -> float:
         d = x * w0 + y * w1 + z * w2
         s += d * d
     return s
-
-
-def center(rows: Sequence[Sequence[float]]) -> tuple[Vec, list[Vec], float]:
-    """The mean m of the rows, the rows minus m, and Σ‖row − m‖² (one pass for the offsets)."""
-    m0, m1, m2 = mean(rows)
-    out = []
-    s = 0.0
-    for x, y, z in rows:
-        a, b, c = x - m0, y - m1, z - m2
-        out.append((a, b, c))
-        s += a * a + b * b + c * c
-    return (m0, m1, m2), out, s

@@ -487,3 +487,33 @@ def test_batched_functions_on_any_finite_input_answer_finitely_or_raise_a_kinema
         assert np.all(np.isfinite(out)), f.__name__
         if f.__name__.endswith(("residual", "floor")):
             assert 0.0 <= float(out) <= 1.0 + 1e-12, f.__name__
+
+
+def test_the_analysis_modules_import_one_way() -> None:
+    """No import cycle (module-level or inside functions) among the analysis modules:
+    analysis → spherical → compat → precision, wrench → analysis, never back."""
+    import ast
+    from pathlib import Path
+
+    core = {"analysis", "spherical", "wrench", "compat", "precision", "velocity",
+            "acceleration", "results", "vec3", "screw", "bodyset", "matrices", "errors"}
+    root = Path(__file__).resolve().parent.parent / "kinematics"
+    graph: dict[str, set[str]] = {}
+    for name in core:
+        tree = ast.parse((root / f"{name}.py").read_text())
+        deps = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                mod = node.module.removeprefix("kinematics.").removeprefix(".")
+                deps |= {mod} if node.module.startswith(("kinematics.", ".")) or node.level \
+                    else set()
+                if node.module == "kinematics":
+                    deps |= {alias.name for alias in node.names}
+        graph[name] = deps & core
+
+    def reaches(start: str, goal: str, seen: set[str]) -> bool:
+        return any(d == goal or (d not in seen and reaches(d, goal, seen | {d}))
+                   for d in graph[start])
+
+    assert not [m for m in core if reaches(m, m, {m})]
+    assert "analysis" not in graph["spherical"] and "analysis" in graph["wrench"]
