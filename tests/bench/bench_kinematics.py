@@ -7,8 +7,10 @@ Prints, each beside a naive baseline measured in the same run (``naive.py``):
   against a straightforward implementation of the same result (``naive.py``: one numpy call
   per formula, ``np.linalg.solve`` per system, ``svd``/``cond`` for the degeneracy tests);
 * ω for 10⁶ point triples in one batch (solves/s), against a batched ``np.linalg.solve``.
-Goals (issue 2): single analyze ≥ 3× faster than its baseline; batch ≥ 2×10⁶ solves/s.
-Runs on one core: set OMP/OPENBLAS threads to 1 before numpy loads.
+Goals (issues 2 and 6): single analyze ≥ 3.1× faster than its baseline (which builds the same
+Analysis, round-off floors included); batch ≥ 2.2×10⁶ solves/s. Runs on one core: set
+OMP/OPENBLAS threads to 1 before numpy loads. The load average is printed before and after:
+on a shared machine the figures are only comparable at similar loads.
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ def main() -> None:
     parser.add_argument("--triples", type=int, default=1_000_000)
     parser.add_argument("--repeat", type=int, default=7)
     args = parser.parse_args()
+    print("load average (1, 5, 15 min) before: " + " ".join(f"{x:.2f}" for x in os.getloadavg()))
 
     ours = analyze(PLATE_P, PLATE_V, PLATE_A)
     base = naive_analyze(PLATE_P, PLATE_V, PLATE_A)
@@ -67,7 +70,7 @@ def main() -> None:
         base_s += per_call_us(lambda: naive_analyze(PLATE_P, PLATE_V, PLATE_A), 500, 1)
     m_ours, m_base = statistics.median(ours_s), statistics.median(base_s)
     print(f"single analyze, 3 points + accelerations: {m_ours:8.1f} µs (median)   "
-          f"naive baseline {m_base:8.1f} µs   speed-up {m_base / m_ours:4.2f}x   (goal ≥ 3x)")
+          f"naive baseline {m_base:8.1f} µs   speed-up {m_base / m_ours:4.2f}x   (goal ≥ 3.1x)")
 
     rng = np.random.default_rng(0)
     n = args.triples
@@ -85,7 +88,8 @@ def main() -> None:
     r_ours, r_base = n / statistics.median(t_ours), n / statistics.median(t_base)
     print(f"batched ω, {n:,} triples:              {r_ours:12,.0f} solves/s   "
           f"np.linalg.solve baseline {r_base:12,.0f} solves/s   speed-up {r_ours / r_base:4.2f}x   "
-          f"(goal ≥ 2,000,000/s)")
+          f"(goal ≥ 2,200,000/s)")
+    print("load average (1, 5, 15 min) after:  " + " ".join(f"{x:.2f}" for x in os.getloadavg()))
 
 
 if __name__ == "__main__":
