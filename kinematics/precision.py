@@ -226,6 +226,8 @@ def acceleration_floor(pa: float, vv: float, beta_p: float, beta_v: float,
 def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:
     """The 3-vector x · 2^e in true units; :class:`InputError` naming ``what`` if it
     overflows float64 (below the normal range it rounds, as float arithmetic does)."""
+    if e == 0:  # the common case: offsets of moderate size are not scaled at all
+        return np.array(x)
     if -1022 <= e <= 1023:  # 2^e is a normal float: x·2^e is ldexp(x, e), or inf
         k = POW2[e + 1022]
         a, b, c = x[0] * k, x[1] * k, x[2] * k
