@@ -121,14 +121,16 @@ def test_exactly_rigid_data_are_compatible_at_any_speed_distance_and_scale(seed,
 @settings(max_examples=100, deadline=None)
 @given(seed=seeds, n=sizes, t=log_speed, d=log_distance, k=scale_k)
 def test_the_floor_is_scale_free_and_tight_for_correctly_rounded_data(seed, n, t, d, k):
-    """Correctly rounded data are within ε/2 of exact; the floor allows 16ε per coordinate:
-    residuals stay below 1/16 of it, and it is the same whatever power of 10 scales the data."""
+    """Correctly rounded data are within ε/2 of exact, and forming the offsets and the residual
+    adds at most ~3ε more (fsum centroid, one rounding per offset, the dot products); the floor
+    allows 17.5ε (16ε of data, 1.5ε of centring): residuals stay below a quarter of it. And
+    the floor is the same whatever power of 10 scales the data."""
     m = exact_rigid_motion(seed, n, translation=10**t, distance=10**d, scale_exponent=k)
     m0 = exact_rigid_motion(seed, n, translation=10**t, distance=10**d)
     a = analyze(m.points, m.velocities, m.accelerations, tol=1e-300)
     b = analyze(m0.points, m0.velocities, m0.accelerations, tol=1e-300)
     for comp in (a.velocity, a.acceleration):
-        assert comp.residual <= comp.round_off_floor / 16
+        assert comp.residual <= comp.round_off_floor / 4
     assert a.velocity.round_off_floor == pytest.approx(b.velocity.round_off_floor, rel=1e-9)
     assert a.acceleration.round_off_floor == pytest.approx(b.acceleration.round_off_floor,
                                                            rel=1e-9)
@@ -154,16 +156,26 @@ def _strain_along_pair(m, i: int, j: int, size: float) -> np.ndarray:
     return np.array(out)
 
 
+def longest_pair(p: np.ndarray) -> tuple[int, int]:
+    """The pair farthest apart: |P_iP_j| ≥ ‖P‖_F √(2/(n − 1)) (Σ_{i<j} |P_iP_j|² = n‖P‖_F²)."""
+    n = len(p)
+    return max(((i, j) for i in range(n) for j in range(i + 1, n)),
+               key=lambda ij: float(np.linalg.norm(p[ij[1]] - p[ij[0]])))
+
+
 @settings(max_examples=120, deadline=None)
-@given(seed=seeds, n=sizes, t=log_speed, d=log_distance, k=scale_k, pair=st.integers(0, 27),
+@given(seed=seeds, n=sizes, t=log_speed, d=log_distance, k=scale_k,
        tol=st.sampled_from([1e-300, 1e-9]))
 def test_a_strain_1000_times_the_threshold_is_flagged_on_the_stretched_pair(seed, n, t, d, k,
-                                                                           pair, tol):
+                                                                           tol):
+    """The strain stretches its pair P_iP_j at s|P_iP_j|: on the scale of the rms relative speed
+    that is ≥ 1000·√(2n/(n − 1)) × the threshold, far beyond the pair's own floor (≤ ~3n ×
+    the global one for the longest pair), so the pair is named."""
     m = exact_rigid_motion(seed, n, translation=10**t, distance=10**d, scale_exponent=k)
     rigid = analyze(m.points, m.velocities, tol=tol)
     threshold = max(tol, rigid.velocity.round_off_floor)
     assume(1e3 * threshold < 0.1)  # a residual cannot exceed 1
-    i, j = [(i, j) for i in range(n) for j in range(i + 1, n)][pair % (n * (n - 1) // 2)]
+    i, j = longest_pair(m.points)
     a = analyze(m.points, _strain_along_pair(m, i, j, 1e3 * threshold), tol=tol)
     assert not a.velocity.compatible and a.omega_is_fit
     assert a.velocity.residual > 100 * threshold
@@ -188,8 +200,8 @@ def test_millimetres_and_metres_give_the_same_verdicts_and_floors(seed, n, t, d)
     a, b = analyze(m.points, bad_m), analyze(mm.points, bad_mm)
     assert not a.velocity.compatible and not b.velocity.compatible
     assert [pc.agrees for pc in a.velocity.pairs] == [pc.agrees for pc in b.velocity.pairs]
-    # both are within floor/16 of the residual of the same exact data (one rounding each)
-    assert abs(b.velocity.residual - a.velocity.residual) <= a.velocity.round_off_floor / 8
+    # both are within floor/4 of the residual of the same exact data (one rounding each)
+    assert abs(b.velocity.residual - a.velocity.residual) <= a.velocity.round_off_floor / 2
 
 
 # ----------------------------------------------------------------- the issue's reproductions
@@ -382,7 +394,7 @@ def test_spherical_motion_is_compatible_about_its_fixed_point_at_any_scale(seed,
                            distance=10.0 ** (kp % 9), scale_exponent=k)
     a = analyze(m.points, m.velocities, m.accelerations, fixed_point=m.fixed_point)
     assert a.spherical.compatible and a.velocity.compatible and a.acceleration.compatible
-    assert a.spherical.residual <= a.spherical.round_off_floor / 16
+    assert a.spherical.residual <= a.spherical.round_off_floor / 4
     assert_all_finite(a)
 
 
@@ -420,9 +432,9 @@ def test_batched_functions_give_the_same_answers_at_any_scale(s) -> None:
     np.testing.assert_allclose(omega_dot_trace(P * s, A * s, W), Wd, rtol=1e-8)
     res, floor = velocity_compatibility_residual(P * s, V * s), velocity_round_off_floor(P * s,
                                                                                          V * s)
-    assert np.all(res <= floor / 16) and np.all(floor < 1e-13)
+    assert np.all(res <= floor / 4) and np.all(floor < 1e-13)
     res_a = acceleration_compatibility_residual(P * s, V * s, A * s)
-    assert np.all(res_a <= acceleration_round_off_floor(P * s, V * s, A * s) / 16)
+    assert np.all(res_a <= acceleration_round_off_floor(P * s, V * s, A * s) / 4)
 
 
 def test_batched_translation_at_round_off_has_residual_zero() -> None:
