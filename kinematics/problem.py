@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 import sympy
 
-from kinematics.analysis import analyze
+from kinematics.analysis import Mesh, analyze
 from kinematics.errors import InputError
 from kinematics.expressions import parse_row, parse_vectors
 from kinematics.results import Analysis
@@ -125,7 +125,7 @@ def _refuse_constant(name: str, path: str) -> None:
     raise InputError(f"expected a finite number, got {name}", path)
 
 
-def analyze_problem(problem: Problem, *, body: object = None,
+def analyze_problem(problem: Problem, *, body: Mesh | None = None,
                     tol: float = COMPATIBILITY_TOL) -> Analysis | WrenchAnalysis:
     """:func:`~kinematics.analysis.analyze` (or :func:`~kinematics.wrench.analyze_wrench` for
     moments) on the problem's data; ``body`` is the mesh the points belong to, if any."""

@@ -37,24 +37,31 @@ def cross(a: Sequence[float], b: Sequence[float]) -> Vec:
 
 
 def norm(a: Sequence[float]) -> float:
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    """‖a‖ without overflow or underflow in the squares (``math.hypot``)."""
+    return math.hypot(a[0], a[1], a[2])
 
 
-def mean(rows: Sequence[Sequence[float]]) -> Vec:
-    n = len(rows)
-    sx, sy, sz = map(sum, zip(*rows))
-    return (sx / n, sy / n, sz / n)
+def null_residual(rows: Sequence[Sequence[float]], norm_rows: float,
+                  w: Sequence[float]) -> float | None:
+    """‖Aᵀw‖ / (‖A‖‖w‖) for the matrix A with these columns (Theorems 8.2.1 and 8.3.1), with
+    w normalised first (no underflow for tiny w); None when w or A is zero."""
+    nw = norm(w)
+    if nw == 0.0 or norm_rows == 0.0:
+        return None
+    return math.sqrt(sum_dot_sq(rows, scale(1.0 / nw, w))) / norm_rows
 
 
 class Inverse:
     """M⁻¹ by the adjugate, kept to solve several right-hand sides (``M_inv @ b``).
 
     ``det`` is det M; ``rcond = 3|det M| / (‖M‖_F ‖adj M‖_F)`` ∈ [0, 1] is the Frobenius
-    reciprocal condition number (1 for a multiple of the identity); when M has rank ≤ 1 to
-    round-off, ``rcond`` is 0 and ``M_inv @ b`` is NaN.
+    reciprocal condition number (1 for a multiple of the identity) and ``norm_inv`` =
+    ‖M⁻¹‖_F = ‖adj M‖_F / |det M|; when M has rank ≤ 1 to round-off, ``rcond`` is 0,
+    ``norm_inv`` is inf and ``M_inv @ b`` is NaN. Entries of M should be of size ~1 (the
+    products reach ‖M‖³).
     """
 
-    __slots__ = ("cols", "det", "rcond")
+    __slots__ = ("cols", "det", "rcond", "norm_inv")
 
     def __init__(self, M: Mat) -> None:
         r0, r1, r2 = M
@@ -66,10 +73,12 @@ class Inverse:
         if n_m == 0.0 or n_adj <= 1e-12 * n_m * n_m or det == 0.0:
             self.cols = None
             self.rcond = 0.0
+            self.norm_inv = math.inf
         else:
             k = 1.0 / det
             self.cols = (scale(k, c0), scale(k, c1), scale(k, c2))
             self.rcond = 3.0 * abs(det) / (n_m * n_adj)
+            self.norm_inv = n_adj / abs(det)
 
     def __matmul__(self, b: Sequence[float]) -> Vec:
         if self.cols is None:
@@ -125,15 +134,3 @@ def sum_dot_sq(rows: Sequence[Sequence[float]], w: Sequence[float]) -> float:
         d = x * w0 + y * w1 + z * w2
         s += d * d
     return s
-
-
-def center(rows: Sequence[Sequence[float]]) -> tuple[Vec, list[Vec], float]:
-    """The mean m of the rows, the rows minus m, and Σ‖row − m‖² (one pass for the offsets)."""
-    m0, m1, m2 = mean(rows)
-    out = []
-    s = 0.0
-    for x, y, z in rows:
-        a, b, c = x - m0, y - m1, z - m2
-        out.append((a, b, c))
-        s += a * a + b * b + c * c
-    return (m0, m1, m2), out, s
