@@ -54,6 +54,7 @@ def _verdict_json(comp: Compatibility, labels: list[str]) -> dict[str, Any]:
         "compatible": comp.compatible,
         "residual": comp.residual,
         "tolerance": comp.tolerance,
+        "round_off_floor": comp.round_off_floor,
         "trace_residual": comp.trace_residual,
         "null_space_residual": _num(comp.null_space_residual),
         "mismatched_pairs": [
@@ -206,7 +207,9 @@ def _unit(units: dict[str, str], key: str) -> str:
 def _verdict_lines(what: str, comp: Compatibility) -> list[str]:
     """"✔ velocities compatible (residual …)" or "✖ … NOT compatible", then the failing pairs."""
     head = f"✔ {what} compatible" if comp.compatible else f"✖ {what} NOT compatible"
-    return [f"{head} (residual {fmt(comp.residual)}, tolerance {comp.tolerance:g})",
+    floor = (f"; the data's round-off allows {fmt(comp.round_off_floor)}"
+             if comp.round_off_floor > comp.tolerance else "")
+    return [f"{head} (residual {fmt(comp.residual)}, tolerance {comp.tolerance:g}{floor})",
             *(f"  {m}" for m in comp.messages)]
 
 

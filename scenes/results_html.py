@@ -270,8 +270,10 @@ def compatibility_html(comp: Compatibility | None, what: str, symbol: str) -> st
     """Verdict, the failing conditions in plain words, the residual."""
     if comp is None:
         return ""
+    floor = (f"; the data's round-off allows {_residual(comp.round_off_floor)}"
+             if comp.round_off_floor > comp.tolerance else "")
     res = (f' <span class="residual">residual {_residual(comp.residual)} '
-           f'(tolerance {esc(f"{comp.tolerance:g}")})</span>')
+           f'(tolerance {esc(f"{comp.tolerance:g}")}{floor})</span>')
     if comp.compatible:
         return _verdict(True, f"{what} compatible", f" — {symbol} = O holds.{res}")
     items = "".join(f"<li>{esc(m)}</li>" for m in comp.messages)

@@ -214,3 +214,32 @@ def test_extreme_magnitudes_give_a_finite_answer_or_one_error_line(
         strict_json(out.stdout)
     else:
         assert "nan" not in out.stdout.lower() and "inf" not in out.stdout.lower()
+
+
+def _satellite(rate: float) -> dict[str, object]:
+    """Three points 1 m apart, 7 000 km from the origin, at 7 500 m/s, turning at ``rate``
+    rad/s about Z: exactly rigid data as a logger writes them (floats)."""
+    import numpy as np
+
+    p = np.array([[7e6, 0, 0], [7e6 + 1, 0, 0], [7e6, 1, 0]])
+    v = np.array([0, 7500.0, 0]) + np.cross([0, 0, rate], p - p[0])
+    return {"points": p.tolist(), "velocities": v.tolist()}
+
+
+@pytest.mark.parametrize("rate", [1e-4, 1e-6])
+def test_a_fast_far_satellite_is_rigid_and_turning_in_the_report_and_the_json(
+        tmp_path: Path, rate: float) -> None:
+    path = write(tmp_path, _satellite(rate))
+    out = run("analyze", path, "--json")
+    assert out.returncode == 0, out.stderr
+    data = strict_json(out.stdout)
+    assert isinstance(data, dict)
+    assert data["velocity"]["compatible"] is True
+    assert "translation" not in data["warning_codes"]
+    assert data["omega"][2] == pytest.approx(rate, rel=1e-5)
+    # The floor the data's own precision sets is reported beside the tolerance.
+    assert data["velocity"]["round_off_floor"] > data["velocity"]["tolerance"]
+    text = run("analyze", path)
+    assert text.returncode == 0
+    first = next(line for line in text.stdout.splitlines() if "velocities" in line)
+    assert first.startswith("✔ velocities compatible") and "round-off allows" in first
