@@ -26,6 +26,7 @@ __all__ = [
     "mathml",
     "mathml_matrix",
     "mathml_vector",
+    "matrix_text",
     "vector_text",
 ]
 
@@ -251,15 +252,17 @@ def _prefix_text(factor: sympy.Expr) -> str:
     return text + "·"
 
 
-def vector_text(exprs: Iterable[Any]) -> str:
+def vector_text(exprs: Iterable[Any], rational: bool = False) -> str:
     """A vector as the book writes it, common factor in front: ``½(−1, √2, 0)``,
     ``(0, 0, 1)``, ``(12 − √3)/18·(√2, 1, 0)``.
 
     Unit fractions with a glyph (½ ⅓ ¼ ⅕ ⅙ ⅛ ⅒) are written before the parenthesis; any
     other factor is followed by ``·``. Inexact entries give floats (6 significant digits).
+    ``rational``: factor out a rational number only (see
+    :func:`~kinematics.radicals.split_common_factor`).
     """
     values = list(exprs)
-    split = split_common_factor(values)
+    split = split_common_factor(values, rational)
     if split is None:
         return "(" + ", ".join(format_float(float_of(v), 6) for v in values) + ")"
     factor, entries = split
@@ -361,15 +364,26 @@ def _prefix_mathml(factor: sympy.Expr) -> str:
     return text + _mo("\u2062")
 
 
-def _mtable(rows: list[list[str]]) -> str:
-    body = "".join("<mtr>" + "".join(f"<mtd>{cell}</mtd>" for cell in row) + "</mtr>"
-                   for row in rows)
+MARK_STYLE = "border: 2px solid #D55E00; padding: 0 0.2em"
+"""How a marked matrix entry is drawn (an offending entry): a box, in Okabe–Ito vermillion,
+besides the words that name the entry."""
+
+
+def _mtable(rows: list[list[str]], marked: frozenset[tuple[int, int]] = frozenset()) -> str:
+    def cell(r: int, c: int, content: str) -> str:
+        if (r, c) in marked:
+            return f'<mtd style="{MARK_STYLE}" data-marked="true">{content}</mtd>'
+        return f"<mtd>{content}</mtd>"
+
+    body = "".join("<mtr>" + "".join(cell(r, c, x) for c, x in enumerate(row)) + "</mtr>"
+                   for r, row in enumerate(rows))
     return _mrow(_mo("["), f"<mtable>{body}</mtable>", _mo("]"))
 
 
-def _mathml_grid(values: list[Any], shape: tuple[int, int]) -> str:
+def _mathml_grid(values: list[Any], shape: tuple[int, int],
+                 marked: frozenset[tuple[int, int]] = frozenset(), rational: bool = False) -> str:
     n_rows, n_cols = shape
-    split = split_common_factor(values)
+    split = split_common_factor(values, rational)
     if split is None:
         cells = [_mn_float(float_of(v)) for v in values]
         prefix = ""
@@ -378,19 +392,46 @@ def _mathml_grid(values: list[Any], shape: tuple[int, int]) -> str:
         cells = [_m(_tree(e)) for e in entries]
         prefix = _prefix_mathml(factor)
     rows = [cells[r * n_cols:(r + 1) * n_cols] for r in range(n_rows)]
-    return _mrow(prefix, _mtable(rows)) if prefix else _mtable(rows)
+    table = _mtable(rows, marked)
+    return _mrow(prefix, table) if prefix else table
 
 
-def mathml_vector(exprs: Iterable[Any]) -> str:
-    """Presentation MathML for a column vector, common factor in front (a fragment)."""
+def mathml_vector(exprs: Iterable[Any], rational: bool = False) -> str:
+    """Presentation MathML for a column vector, common factor in front (a fragment; a
+    rational factor only when ``rational``)."""
     values = list(exprs)
-    return _mathml_grid(values, (len(values), 1))
+    return _mathml_grid(values, (len(values), 1), rational=rational)
 
 
-def mathml_matrix(rows: Iterable[Iterable[Any]]) -> str:
-    """Presentation MathML for a matrix (rows of numbers), common factor in front."""
+def mathml_matrix(rows: Iterable[Iterable[Any]], marked: Iterable[tuple[int, int]] = (),
+                  rational: bool = False) -> str:
+    """Presentation MathML for a matrix (rows of numbers), common factor in front (a rational
+    one only when ``rational``); the ``marked`` entries ((row, column), 0-based) are boxed
+    (:data:`MARK_STYLE`)."""
     grid = [list(row) for row in rows]
     n_cols = len(grid[0]) if grid else 0
     if any(len(row) != n_cols for row in grid):
         raise InputError("expected rows of equal length")
-    return _mathml_grid([x for row in grid for x in row], (len(grid), n_cols))
+    return _mathml_grid([x for row in grid for x in row], (len(grid), n_cols),
+                        frozenset(marked), rational)
+
+
+def matrix_text(rows: Iterable[Iterable[Any]], rational: bool = False) -> str:
+    """A matrix as text, common factor in front (a rational one only when ``rational``), rows
+    in brackets: ``⅓[[0, −1, 1], [1, 0, −1], [−1, 1, 0]]`` (floats: 6 significant digits)."""
+    grid = [list(row) for row in rows]
+    n_cols = len(grid[0]) if grid else 0
+    if any(len(row) != n_cols for row in grid):
+        raise InputError("expected rows of equal length")
+    values = [x for row in grid for x in row]
+    split = split_common_factor(values, rational)
+    if split is None:
+        cells = [format_float(float_of(v), 6) for v in values]
+        prefix = ""
+    else:
+        factor, entries = split
+        cells = [_t(_tree(e)) for e in entries]
+        prefix = _prefix_text(factor)
+    body = ", ".join("[" + ", ".join(cells[r * n_cols:(r + 1) * n_cols]) + "]"
+                     for r in range(len(grid)))
+    return f"{prefix}[{body}]"

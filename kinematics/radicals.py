@@ -268,15 +268,17 @@ def _candidates(entries: list[sympy.Expr]) -> list[sympy.Expr]:
     return out
 
 
-def split_common_factor(values: Sequence[Any]) -> tuple[sympy.Expr, list[sympy.Expr]] | None:
+def split_common_factor(values: Sequence[Any], rational: bool = False
+                        ) -> tuple[sympy.Expr, list[sympy.Expr]] | None:
     """``values`` → ``(factor, entries)`` with ``factor·entries == values``, choosing the
-    common factor (rational and/or irrational) that makes the layout simplest; ``None`` when
-    some value has no (affordable) exact form."""
+    common factor (rational and/or irrational) that makes the layout simplest — a rational one
+    only when ``rational``, as the book lays out its matrices, ``(1/12)[[√3 − 3√2, …]]`` —;
+    ``None`` when some value has no (affordable) exact form."""
     forms = [display_form(v) for v in values]
     if any(f is None for f in forms):
         return None
     entries: list[sympy.Expr] = [f for f in forms if f is not None]
-    if all(e.is_Rational for e in entries):
+    if rational or all(e.is_Rational for e in entries):
         return _rational_split(entries)
     start = time.perf_counter()
     best = _rational_split(entries)
