@@ -397,3 +397,33 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
     points.setflags(write=False)
     segs.setflags(write=False)
     return MinSpeedSet(kind, points, float(distance), segs)
+
+
+# --------------------------------------------------------------------------- points of the body
+
+
+def distance_to_body(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Distance from each of ``points`` (m, 3) to the solid body (0 inside it).
+
+    ``vertices`` and ``faces`` as for :func:`min_speed_set` (a closed triangulation, either
+    orientation). Inside is judged by the generalized winding number (> ½), the distance to
+    the surface by the nearest face. Used to tell a student that a point they typed is not a
+    point of the body (Exercise 8.1 e).
+    """
+    v = _as_finite(vertices, "vertices", "a (V, 3) array", 2)
+    f = np.asarray(faces)
+    if v.shape[1:] != (3,) or f.ndim != 2 or f.shape[1:] != (3,) or len(f) == 0:
+        raise InputError("expected (V, 3) vertices and (F, 3) faces", "faces")
+    x = _as_finite(points, "points", "a (m, 3) array", 2)
+    tri = v[f.astype(int)]
+    out = np.empty(len(x))
+    for k, point in enumerate(x):
+        rel = tri - point
+        winding = _winding_numbers_on_axis(rel[..., 0], rel[..., 1], rel[..., 2],
+                                           np.zeros(1))[0]
+        if abs(winding) > 0.5:
+            out[k] = 0.0
+        else:
+            out[k] = float(np.min(_point_triangle_distance(np.repeat(point[None], len(tri), 0),
+                                                           tri)))
+    return out

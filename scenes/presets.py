@@ -10,7 +10,8 @@ by :func:`kinematics.expressions.parse_value` (a whitelist parser: no eval).
 File format (every table and field; unknown fields are refused, to catch typos)::
 
     id = "example-8.2.1c"        # = the file name stem; letters, digits, . - _
-    kind = "example"             # example | exercise | demo
+    kind = "example"             # example | exercise | demo  (exercises open in Solve mode,
+                                 # examples and demos in Explore)
     number = "8.2.1 (c)"         # as the book numbers it; sorted naturally
     title = "..."
     summary = "..."              # the situation and what to find
@@ -23,7 +24,7 @@ File format (every table and field; unknown fields are refused, to catch typos):
                                  # default 2 % of the longest edge) | tetrahedron: vertices (4) |
                                  # ball: center, radius | mesh: file (relative to this file), scale
 
-    [data]
+    [data]                       # ALL the data, also those a part asks for (see reveals)
     labels = ["P1", "P2", "P3"]  # optional (default P1..Pn)
     points = [[...], ...]        # n >= 3 rows of 3 numbers
     velocities = [[...], ...]    # n rows; or moments = [...] (wrench exercises 8.10-8.11)
@@ -33,51 +34,91 @@ File format (every table and field; unknown fields are refused, to catch typos):
     [[parts]]                    # at least one; labels unique
     label = "a"
     question = "..."
-    answer = "omega"             # see ANSWERS and Part for what `expected` holds
-    expected = ["1", "-1", "1"]  # optional
+    answer = "omega"             # the quantity asked for, one of ANSWERS; it decides the kind
+                                 # of answer field (INPUT_KINDS) and what `expected` holds
+                                 # (see Part)
+    expected = ["1", "-1", "1"]  # optional (none for proofs)
     of = "accelerations"         # compatible/incompatible parts only (default velocities)
     point = "P2"                 # velocity parts only: whose velocity
-    explanation = "..."
+    yes_means = "solvable"       # yes/no parts: what a "yes" to the question as written
+                                 # asserts: compatible | incompatible (default compatible) for
+                                 # compatible/incompatible parts, singular | solvable (default
+                                 # singular) for trace_singular ("Can D ω = vect(Ṗ) be solved?"
+                                 # is yes_means = "solvable")
+    options = ["a", "b", "c"]    # choice parts: the option labels; expected = "c"
+    hints = { a = "..." }        # choice parts, optional: a sentence for a wrong option
+    reveals = { velocities = ["P2"] }   # optional: the data this part ASKS FOR. They are not
+                                 # GIVEN in Solve mode until the part is answered or revealed
+                                 # (Exercise 8.1 gives ṗ1 only: (a) reveals ṗ2, (c) ṗ3);
+                                 # every datum no part reveals is given
+    shows = ["omega"]            # optional: scene elements switched on once answered or
+                                 # revealed (SCENE_ELEMENTS; default by answer, DEFAULT_SHOWS)
+    steps = ["robust"]           # optional: derivation steps it explains (default by answer)
+    alternatives = [{ name = "the velocity of P3", value = [...] }]   # optional: named wrong
+                                 # values for the feedback ("This is the velocity of P3, not
+                                 # ..."), added to those computed from the data
+    explanation = "..."          # the worked solution; matrices and vectors written like
+                                 # (1/3)[[0, −1, 1], [1, 0, −1], [−1, 1, 0]] or (1/2, √3/2, 0)
+                                 # are typeset as MathML (scenes.math_text)
+
+:attr:`Preset.given` says, datum by datum, what Solve mode shows at the start.
 """
 
 from __future__ import annotations
 
-import math
 import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 
-from kinematics.expressions import parse_value
 from scenes.bodies import SHAPES, BodySpec
+from scenes.preset_fields import (
+    Ctx,
+    Exact,
+    PresetError,
+    check_keys,
+    choice,
+    describe,
+    number,
+    require,
+    string,
+    table,
+    triple,
+    vectors,
+)
+from scenes.preset_parts import (
+    ANSWERS,
+    INPUT_KINDS,
+    OF_VALUES,
+    SCENE_ELEMENTS,
+    VECTOR_ANSWERS,
+    VERDICT_ANSWERS,
+    YES_MEANS,
+    Part,
+    parse_part,
+)
 
 __all__ = [
-    "ANSWERS", "KINDS", "PRESETS_DIR", "SHAPES", "BodySpec", "Part", "Preset", "PresetError",
-    "load_preset", "load_presets", "preset_ids",
+    "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "PRESETS_DIR",
+    "SCENE_ELEMENTS", "SHAPES", "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "BodySpec",
+    "Part", "Preset", "PresetError", "load_preset", "load_presets", "natural_key", "preset_ids",
 ]
 
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 
 KINDS = ("example", "exercise", "demo")
-ANSWERS = (
-    "compatible", "incompatible", "omega", "omega_dot", "min_speed_set", "velocity",
-    "trace_singular", "force", "line_of_action", "min_moment", "text",
-)
-VERDICT_ANSWERS = ("compatible", "incompatible", "trace_singular")
-VECTOR_ANSWERS = ("omega", "omega_dot", "velocity", "force", "min_moment")
+DATA_KINDS = ("velocities", "accelerations", "moments")
+"""The per-point data a preset may give besides the points (a part may ask for them)."""
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
-OF_VALUES = ("velocities", "accelerations", "moments")
 
 _TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "body",
              "data", "parts")
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
-_PART_KEYS = ("label", "question", "answer", "expected", "explanation", "of", "point")
 _BODY_KEYS = {
     "cube": ("shape", "origin", "size"),
     "plate": ("shape", "vertices", "thickness"),
@@ -86,65 +127,6 @@ _BODY_KEYS = {
     "mesh": ("shape", "file", "scale"),
 }
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-
-
-class PresetError(ValueError):
-    """A preset file is malformed; the message starts with the file name and the field."""
-
-    def __init__(self, message: str, file: str = "", field: str = "") -> None:
-        self.file = file
-        self.field = field
-        self.reason = message
-        prefix = ": ".join(x for x in (file, field) if x)
-        super().__init__(f"{prefix}: {message}" if prefix else message)
-
-
-Exact = Any  # a sympy expression
-
-
-@dataclass(frozen=True, eq=False)
-class Part:
-    """One question of a preset.
-
-    ``expected`` is the value as written in the file (strings, numbers, booleans, lists as
-    tuples, tables as dicts) or ``None`` (a proof, or nothing to check). Its meaning depends on
-    ``answer``:
-
-    * ``compatible`` / ``incompatible`` / ``trace_singular``: a boolean, whether the claim the
-      answer names holds (``answer = "incompatible"``, ``expected = true``: the data are not
-      compatible). ``of`` says which data: ``velocities`` (default), ``accelerations`` or
-      ``moments`` (default when the preset gives moments);
-    * ``omega``, ``omega_dot``, ``force``, ``min_moment``: a 3-vector;
-    * ``velocity``: a 3-vector, the velocity of the point ``point`` (a label of ``data.labels``);
-    * ``line_of_action``: a table ``{ point = [...], direction = [...] }`` (any point of the line,
-      any nonzero vector along it);
-    * ``min_speed_set``: a list of one point (the set is that point) or two (the segment
-      between them);
-    * ``text``: no expected value.
-
-    ``expected_value`` is the same with every number as a float (vectors as read-only ndarrays,
-    booleans unchanged); ``expected_exact`` holds sympy expressions where every number was
-    exact, else ``None``.
-    """
-
-    label: str
-    question: str
-    answer: str
-    expected: Any
-    explanation: str
-    of: str | None = None
-    point: str | None = None
-    expected_value: Any = None
-    expected_exact: Any = None
-
-    @property
-    def compatible(self) -> bool | None:
-        """For a compatible/incompatible part: whether the data are compatible."""
-        if self.answer == "compatible" and isinstance(self.expected, bool):
-            return self.expected
-        if self.answer == "incompatible" and isinstance(self.expected, bool):
-            return not self.expected
-        return None
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,6 +168,36 @@ class Preset:
         """The unit of ``quantity`` (a key of ``units``), ``""`` when unitless."""
         return self.units.get(quantity, "")
 
+    @property
+    def asked(self) -> Mapping[str, Mapping[str, str]]:
+        """The data the parts ask for: kind → {point label: label of the part revealing it}."""
+        out: dict[str, dict[str, str]] = {}
+        for part in self.parts:
+            for kind, names in part.reveals.items():
+                for name in names:
+                    out.setdefault(kind, {})[name] = part.label
+        return MappingProxyType({k: MappingProxyType(v) for k, v in out.items()})
+
+    @property
+    def given(self) -> Mapping[str, tuple[bool, ...]]:
+        """Datum by datum, whether the question gives it (Solve mode shows it from the start):
+        kind (``points``, ``velocities``, …) → one flag per point. The points are always
+        given; a datum is not given when a part asks for it (:attr:`Part.reveals`)."""
+        asked = self.asked
+        out = {"points": (True,) * len(self.labels)}
+        for kind in DATA_KINDS:
+            if getattr(self, kind) is not None:
+                names = asked.get(kind, {})
+                out[kind] = tuple(label not in names for label in self.labels)
+        return MappingProxyType(out)
+
+    def part(self, label: str) -> Part:
+        """The part labelled ``label`` (KeyError if there is none)."""
+        for part in self.parts:
+            if part.label == label:
+                return part
+        raise KeyError(label)
+
 
 # --------------------------------------------------------------------------- loading
 
@@ -193,7 +205,7 @@ class Preset:
 def load_preset(path: str | Path) -> Preset:
     """Read, parse and validate one preset file."""
     path = Path(path)
-    ctx = _Ctx(path.name)
+    ctx = Ctx(path.name)
     try:
         raw = path.read_bytes()
     except OSError as exc:
@@ -246,143 +258,33 @@ def _order_key(p: Preset) -> tuple:
     return (KINDS.index(p.kind), natural_key(p.number), p.id)
 
 
-# --------------------------------------------------------------------------- validation
-
-
-class _Ctx:
-    """The file being read, so that every error names it."""
-
-    def __init__(self, file: str) -> None:
-        self.file = file
-
-    def error(self, field: str, message: str) -> PresetError:
-        return PresetError(message, self.file, field)
-
-
-def _require(ctx: _Ctx, table: dict, key: str, where: str) -> Any:
-    if key not in table:
-        return _missing(ctx, key, where)
-    return table[key]
-
-
-def _missing(ctx: _Ctx, key: str, where: str) -> Any:
-    field = f"{where}.{key}" if where else key
-    raise PresetError(f"missing field {field!r}", ctx.file)
-
-
-def _check_keys(ctx: _Ctx, table: dict, allowed: tuple[str, ...], where: str) -> None:
-    for key in table:
-        if key not in allowed:
-            field = f"{where}.{key}" if where else key
-            raise ctx.error(field, f"unknown field (expected one of {', '.join(allowed)})")
-
-
-def _string(ctx: _Ctx, value: Any, field: str, allow_empty: bool = False) -> str:
-    if not isinstance(value, str):
-        raise ctx.error(field, f"expected a string, got {_describe(value)}")
-    if not allow_empty and not value.strip():
-        raise ctx.error(field, "must not be empty")
-    return value
-
-
-def _table(ctx: _Ctx, value: Any, field: str) -> dict:
-    if not isinstance(value, dict):
-        raise ctx.error(field, f"expected a table, got {_describe(value)}")
-    return value
-
-
-def _choice(ctx: _Ctx, value: Any, options: tuple[str, ...], field: str) -> str:
-    if not isinstance(value, str) or value not in options:
-        raise ctx.error(field, f"expected one of {', '.join(options)}, got {value!r}")
-    return value
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, bool):
-        return f"the boolean {str(value).lower()}"
-    if isinstance(value, (int, float)):
-        return f"the number {value!r}"
-    if isinstance(value, str):
-        return f"the string {value!r}"
-    if isinstance(value, list):
-        return f"a list of {len(value)}"
-    if isinstance(value, dict):
-        return "a table"
-    return type(value).__name__
-
-
-def _number(ctx: _Ctx, value: Any, field: str) -> tuple[float, Exact | None, str]:
-    """One number (TOML number or exact string): (float, sympy or None, text as written)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise ctx.error(field, f"expected a number or an expression string, got {_describe(value)}")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ctx.error(field, f"must be a finite number, got {value!r}")
-    try:
-        x, exact = parse_value(value, field)
-    except ValueError as exc:
-        msg = str(exc)
-        if msg.startswith(field + ":"):
-            msg = msg[len(field) + 1:].strip()
-        raise ctx.error(field, msg) from exc
-    x = float(x)
-    if not math.isfinite(x):
-        raise ctx.error(field, f"must be a finite number, got {value!r} = {x}")
-    return x, exact, value if isinstance(value, str) else repr(value)
-
-
-def _triple(ctx: _Ctx, value: Any, field: str) -> tuple[np.ndarray, tuple | None, tuple[str, ...]]:
-    if not isinstance(value, list):
-        raise ctx.error(field, f"expected a list of 3 numbers, got {_describe(value)}")
-    if len(value) != 3:
-        raise ctx.error(field, f"expected 3 components, got {len(value)}")
-    parsed = [_number(ctx, v, f"{field}[{j}]") for j, v in enumerate(value)]
-    arr = np.array([p[0] for p in parsed], dtype=float)
-    exact = tuple(p[1] for p in parsed)
-    return arr, (exact if all(e is not None for e in exact) else None), tuple(p[2] for p in parsed)
-
-
-def _vectors(ctx: _Ctx, value: Any, field: str, count: int | None = None
-             ) -> tuple[np.ndarray, tuple | None, tuple[tuple[str, ...], ...]]:
-    """A list of 3-vectors → (n×3 float array, exact rows or None, texts)."""
-    if not isinstance(value, list):
-        raise ctx.error(field, f"expected a list of [x, y, z] rows, got {_describe(value)}")
-    if count is not None and len(value) != count:
-        raise ctx.error(field, f"expected {count} rows (one per point), got {len(value)}")
-    rows = [_triple(ctx, row, f"{field}[{i}]") for i, row in enumerate(value)]
-    arr = np.array([r[0] for r in rows], dtype=float).reshape(len(rows), 3)
-    arr.setflags(write=False)
-    exact_rows = [r[1] for r in rows]
-    exact = tuple(exact_rows) if rows and all(e is not None for e in exact_rows) else None
-    return arr, exact, tuple(r[2] for r in rows)
-
-
-def _build(doc: dict, path: Path, ctx: _Ctx) -> Preset:
-    _check_keys(ctx, doc, _TOP_KEYS, "")
-    pid = _string(ctx, _require(ctx, doc, "id", ""), "id")
+def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
+    check_keys(ctx, doc, _TOP_KEYS, "")
+    pid = string(ctx, require(ctx, doc, "id", ""), "id")
     if not _ID_RE.match(pid):
         raise ctx.error("id", f"use letters, digits, '.', '-', '_' only, got {pid!r}")
     if pid != path.stem:
         raise ctx.error("id", f"{pid!r} does not match the file name (expected {path.stem!r})")
-    kind = _choice(ctx, _require(ctx, doc, "kind", ""), KINDS, "kind")
-    number = _string(ctx, _require(ctx, doc, "number", ""), "number")
-    title = _string(ctx, _require(ctx, doc, "title", ""), "title")
-    summary = _string(ctx, _require(ctx, doc, "summary", ""), "summary")
+    kind = choice(ctx, require(ctx, doc, "kind", ""), KINDS, "kind")
+    book_number = string(ctx, require(ctx, doc, "number", ""), "number")
+    title = string(ctx, require(ctx, doc, "title", ""), "title")
+    summary = string(ctx, require(ctx, doc, "summary", ""), "summary")
 
     units: dict[str, str] = {}
     if "units" in doc:
-        utable = _table(ctx, doc["units"], "units")
-        _check_keys(ctx, utable, UNIT_KEYS, "units")
+        utable = table(ctx, doc["units"], "units")
+        check_keys(ctx, utable, UNIT_KEYS, "units")
         for key, val in utable.items():
-            units[key] = _string(ctx, val, f"units.{key}", allow_empty=True)
+            units[key] = string(ctx, val, f"units.{key}", allow_empty=True)
 
     reconstructed = None
     if "reconstructed" in doc:
-        reconstructed = _string(ctx, doc["reconstructed"], "reconstructed")
+        reconstructed = string(ctx, doc["reconstructed"], "reconstructed")
 
     # ---- data
-    data = _table(ctx, _require(ctx, doc, "data", ""), "data")
-    _check_keys(ctx, data, _DATA_KEYS, "data")
-    points, points_exact, points_text = _vectors(ctx, _require(ctx, data, "points", "data"),
+    data = table(ctx, require(ctx, doc, "data", ""), "data")
+    check_keys(ctx, data, _DATA_KEYS, "data")
+    points, points_exact, points_text = vectors(ctx, require(ctx, data, "points", "data"),
                                                  "data.points")
     n = len(points)
     if n < 3:
@@ -394,21 +296,21 @@ def _build(doc: dict, path: Path, ctx: _Ctx) -> Preset:
     vecs: dict[str, tuple] = {}
     for key in ("velocities", "accelerations", "moments"):
         if key in data:
-            vecs[key] = _vectors(ctx, data[key], f"data.{key}", count=n)
+            vecs[key] = vectors(ctx, data[key], f"data.{key}", count=n)
         else:
             vecs[key] = (None, None, None)
     if "moments" in data and "accelerations" in data:
         raise ctx.error("data.accelerations", "accelerations go with velocities, not moments")
     fixed = fixed_exact = fixed_text = None
     if "fixed_point" in data:
-        fixed, fixed_exact, fixed_text = _triple(ctx, data["fixed_point"], "data.fixed_point")
+        fixed, fixed_exact, fixed_text = triple(ctx, data["fixed_point"], "data.fixed_point")
         fixed.setflags(write=False)
     if "labels" in data:
         labels_raw = data["labels"]
         if not isinstance(labels_raw, list) or len(labels_raw) != n:
             raise ctx.error("data.labels", f"expected a list of {n} names (one per point), got "
-                                           f"{_describe(labels_raw)}")
-        labels = tuple(_string(ctx, s, f"data.labels[{i}]") for i, s in enumerate(labels_raw))
+                                           f"{describe(labels_raw)}")
+        labels = tuple(string(ctx, s, f"data.labels[{i}]") for i, s in enumerate(labels_raw))
         if len(set(labels)) != n:
             dup = next(s for s in labels if labels.count(s) > 1)
             raise ctx.error("data.labels", f"duplicate label {dup!r}")
@@ -416,25 +318,32 @@ def _build(doc: dict, path: Path, ctx: _Ctx) -> Preset:
         labels = tuple(f"P{i + 1}" for i in range(n))
 
     # ---- body
-    body = _body(ctx, _table(ctx, _require(ctx, doc, "body", ""), "body"), path)
+    body = _body(ctx, table(ctx, require(ctx, doc, "body", ""), "body"), path)
 
     # ---- parts
-    parts_raw = _require(ctx, doc, "parts", "")
+    parts_raw = require(ctx, doc, "parts", "")
     if not isinstance(parts_raw, list) or not parts_raw:
         raise ctx.error("parts", "expected at least one [[parts]] table")
+    kinds = tuple(k for k in DATA_KINDS if vecs[k][0] is not None)
     parts = []
     seen_labels: set[str] = set()
+    revealed: dict[tuple[str, str], str] = {}
     for i, praw in enumerate(parts_raw):
-        part = _part(ctx, _table(ctx, praw, f"parts[{i}]"), f"parts[{i}]", labels,
-                     has_accelerations=vecs["accelerations"][0] is not None,
-                     has_moments=vecs["moments"][0] is not None)
+        part = parse_part(ctx, praw, f"parts[{i}]", labels, kinds)
         if part.label in seen_labels:
             raise ctx.error(f"parts[{i}].label", f"duplicate part label {part.label!r}")
         seen_labels.add(part.label)
+        for data_kind, names in part.reveals.items():
+            for name in names:
+                if (data_kind, name) in revealed:
+                    raise ctx.error(f"parts[{i}].reveals.{data_kind}",
+                                    f"{name!r} is already revealed by part "
+                                    f"{revealed[data_kind, name]!r}")
+                revealed[data_kind, name] = part.label
         parts.append(part)
 
     return Preset(
-        id=pid, kind=kind, number=number, title=title, summary=summary,
+        id=pid, kind=kind, number=book_number, title=title, summary=summary,
         units=MappingProxyType(units),
         reconstructed=reconstructed, body=body, labels=labels,
         points=points, velocities=vecs["velocities"][0],
@@ -449,37 +358,37 @@ def _build(doc: dict, path: Path, ctx: _Ctx) -> Preset:
     )
 
 
-def _body(ctx: _Ctx, table: dict, path: Path) -> BodySpec:
-    shape = _choice(ctx, _require(ctx, table, "shape", "body"), SHAPES, "body.shape")
-    _check_keys(ctx, table, _BODY_KEYS[shape], "body")
+def _body(ctx: Ctx, tbl: dict, path: Path) -> BodySpec:
+    shape = choice(ctx, require(ctx, tbl, "shape", "body"), SHAPES, "body.shape")
+    check_keys(ctx, tbl, _BODY_KEYS[shape], "body")
 
     def positive(key: str) -> float:
-        x, _, _ = _number(ctx, table[key], f"body.{key}")
+        x, _, _ = number(ctx, tbl[key], f"body.{key}")
         if x <= 0:
-            raise ctx.error(f"body.{key}", f"must be positive, got {table[key]!r}")
+            raise ctx.error(f"body.{key}", f"must be positive, got {tbl[key]!r}")
         return x
 
-    def triple(key: str) -> tuple[float, float, float]:
-        arr, _, _ = _triple(ctx, _require(ctx, table, key, "body"), f"body.{key}")
+    def point3(key: str) -> tuple[float, float, float]:
+        arr, _, _ = triple(ctx, require(ctx, tbl, key, "body"), f"body.{key}")
         return (float(arr[0]), float(arr[1]), float(arr[2]))
 
     def vertices(count: int) -> tuple[tuple[float, float, float], ...]:
-        arr, _, _ = _vectors(ctx, _require(ctx, table, "vertices", "body"), "body.vertices",
+        arr, _, _ = vectors(ctx, require(ctx, tbl, "vertices", "body"), "body.vertices",
                              count=None)
         if len(arr) != count:
             raise ctx.error("body.vertices", f"a {shape} needs {count} vertices, got {len(arr)}")
         return tuple((float(a), float(b), float(c)) for a, b, c in arr)
 
     if shape == "cube":
-        _require(ctx, table, "size", "body")
-        return BodySpec(shape, origin=triple("origin"), size=positive("size"))
+        require(ctx, tbl, "size", "body")
+        return BodySpec(shape, origin=point3("origin"), size=positive("size"))
     if shape == "plate":
         verts = vertices(3)
         a, b, c = (np.array(v) for v in verts)
         longest = max(np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c))
         if longest == 0 or np.linalg.norm(np.cross(b - a, c - a)) <= 1e-12 * longest**2:
             raise ctx.error("body.vertices", "the three vertices are collinear (no triangle)")
-        thickness = positive("thickness") if "thickness" in table else None
+        thickness = positive("thickness") if "thickness" in tbl else None
         return BodySpec(shape, vertices=verts, thickness=thickness)
     if shape == "tetrahedron":
         verts = vertices(4)
@@ -489,89 +398,12 @@ def _body(ctx: _Ctx, table: dict, path: Path) -> BodySpec:
             raise ctx.error("body.vertices", "the four vertices are coplanar (no volume)")
         return BodySpec(shape, vertices=verts)
     if shape == "ball":
-        _require(ctx, table, "radius", "body")
-        return BodySpec(shape, center=triple("center"), radius=positive("radius"))
+        require(ctx, tbl, "radius", "body")
+        return BodySpec(shape, center=point3("center"), radius=positive("radius"))
     # mesh
-    name = _string(ctx, _require(ctx, table, "file", "body"), "body.file")
+    name = string(ctx, require(ctx, tbl, "file", "body"), "body.file")
     file = (path.parent / name).resolve()
     if not file.is_file():
         raise ctx.error("body.file", f"mesh file not found: {name!r} (looked in {path.parent})")
-    scale = positive("scale") if "scale" in table else 1.0
+    scale = positive("scale") if "scale" in tbl else 1.0
     return BodySpec(shape, file=file, scale=scale)
-
-
-def _part(ctx: _Ctx, table: dict, where: str, labels: tuple[str, ...], *,
-          has_accelerations: bool, has_moments: bool) -> Part:
-    _check_keys(ctx, table, _PART_KEYS, where)
-    label = _string(ctx, _require(ctx, table, "label", where), f"{where}.label")
-    question = _string(ctx, _require(ctx, table, "question", where), f"{where}.question")
-    answer = _choice(ctx, _require(ctx, table, "answer", where), ANSWERS, f"{where}.answer")
-    explanation = _string(ctx, table.get("explanation", ""), f"{where}.explanation",
-                          allow_empty=True)
-
-    of = None
-    if answer in ("compatible", "incompatible"):
-        default = "moments" if has_moments else "velocities"
-        of = _choice(ctx, table.get("of", default), OF_VALUES, f"{where}.of")
-        if of == "accelerations" and not has_accelerations:
-            raise ctx.error(f"{where}.of", "the preset gives no data.accelerations")
-        if of == "moments" and not has_moments:
-            raise ctx.error(f"{where}.of", "the preset gives no data.moments")
-        if of == "velocities" and has_moments:
-            raise ctx.error(f"{where}.of", "the preset gives moments, not velocities")
-    elif "of" in table:
-        raise ctx.error(f"{where}.of", f"only compatible/incompatible parts take 'of', "
-                                       f"this part's answer is {answer!r}")
-
-    point = None
-    if answer == "velocity":
-        point = _string(ctx, _require(ctx, table, "point", where), f"{where}.point")
-        if point not in labels:
-            raise ctx.error(f"{where}.point", f"unknown point {point!r} (labels: "
-                                              f"{', '.join(labels)})")
-    elif "point" in table:
-        raise ctx.error(f"{where}.point", "only velocity parts name a point")
-
-    expected = value = exact = None
-    if "expected" in table:
-        expected, value, exact = _expected(ctx, table["expected"], answer, f"{where}.expected")
-    return Part(label=label, question=question, answer=answer, expected=expected,
-                explanation=explanation, of=of, point=point, expected_value=value,
-                expected_exact=exact)
-
-
-def _expected(ctx: _Ctx, raw: Any, answer: str, field: str) -> tuple[Any, Any, Any]:
-    """Validate ``expected`` against ``answer``: (as written, floats, exact or None)."""
-    if answer in VERDICT_ANSWERS:
-        if not isinstance(raw, bool):
-            raise ctx.error(field, f"a {answer!r} part expects true or false, got {_describe(raw)}")
-        return raw, raw, raw
-    if answer in VECTOR_ANSWERS:
-        arr, exact, text = _triple(ctx, raw, field)
-        arr.setflags(write=False)
-        return tuple(raw), arr, exact
-    if answer == "line_of_action":
-        table = _table(ctx, raw, field)
-        for key in table:
-            if key not in ("point", "direction"):
-                raise ctx.error(f"{field}.{key}", "unknown field (expected point, direction)")
-        out_raw, out_val, out_exact = {}, {}, {}
-        for key in ("point", "direction"):
-            if key not in table:
-                raise PresetError(f"missing field '{field}.{key}'", ctx.file)
-            arr, exact, _ = _triple(ctx, table[key], f"{field}.{key}")
-            arr.setflags(write=False)
-            out_raw[key], out_val[key], out_exact[key] = tuple(table[key]), arr, exact
-        if not np.linalg.norm(out_val["direction"]) > 0:
-            raise ctx.error(f"{field}.direction", "must not be the zero vector")
-        exact_all = out_exact if all(v is not None for v in out_exact.values()) else None
-        return out_raw, out_val, exact_all
-    if answer == "min_speed_set":
-        if not isinstance(raw, list) or len(raw) not in (1, 2):
-            raise ctx.error(field, "expected a list of 1 point (the set is a point) or 2 points "
-                                   f"(a segment), got {_describe(raw)}")
-        arr, exact, _ = _vectors(ctx, raw, field)
-        return tuple(tuple(r) for r in raw), arr, exact
-    # text
-    raise ctx.error(field, "a 'text' part has no expected value; put the answer in "
-                           "'explanation'")

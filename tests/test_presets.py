@@ -181,6 +181,9 @@ def test_every_expected_value_parses():
             if isinstance(part.expected, bool):
                 assert part.expected_value is part.expected
                 continue
+            if part.answer == "choice":
+                assert part.expected_value in part.options
+                continue
             for entry in _strings(part.expected):
                 x, exact = parse_value(entry, f"{p.id}:{part.label}")
                 assert math.isfinite(x)
@@ -255,6 +258,17 @@ def test_expected_values_hold_in_exact_arithmetic(p: Preset):
                 assert zero_matrix(moment.cross(f)), what + ": moment on the line is ∥ f"
         elif part.answer == "min_speed_set":
             pass  # checked numerically against the body below
+        elif part.answer == "pitch":
+            w = ex["omega"]
+            assert sp.simplify(w.dot(ex["cd"]) / w.dot(w) - part.expected_exact) == 0, what
+        elif part.answer == "min_speed":
+            # the speed at the slowest point, ‖ċ + ω × (x − c)‖, is the expected number
+            points = next(q for q in p.parts if q.answer == "min_speed_set").expected_exact
+            x = sp.Matrix(points[0])
+            v = ex["cd"] + ex["omega"].cross(x - ex["c"])
+            assert sp.simplify(v.dot(v) - part.expected_exact ** 2) == 0, what
+        elif part.answer == "choice":
+            assert part.expected in part.options, what  # its meaning: see test_exercise.py
         else:  # pragma: no cover
             pytest.fail(f"{what}: no check for answer {part.answer!r}")
 
@@ -322,6 +336,17 @@ def test_expected_values_agree_with_analyze(p: Preset):
             assert got.points.shape == part.expected_value.shape, what
             # A geometric search (distance to the axis), not a closed form: 1e-9.
             assert np.allclose(got.points, part.expected_value, atol=1e-9), what
+        elif part.answer == "pitch":
+            assert a.screw_axis is not None
+            _close(a.screw_axis.pitch, part.expected_value, what)
+        elif part.answer == "min_speed":
+            got = a.min_speed_set
+            assert got is not None and a.omega is not None, what
+            speed = np.linalg.norm(a.centroid_velocity
+                                   + np.cross(a.omega, got.points[0] - a.centroid))
+            assert abs(speed - part.expected_value) <= 1e-9, what
+        elif part.answer == "choice":
+            pass  # tests/test_exercise.py
         else:
             pytest.fail(f"{what}: no check for answer {part.answer!r}")
     if p.fixed_point is not None:
