@@ -357,7 +357,10 @@ class FloatOps(Ops):
 
 # key → (plain text, MathML fragment)
 def _b(letter: str) -> str:
-    return f'<mi mathvariant="bold">{letter}</mi>'
+    """A bold upright letter, as the book prints vectors and matrices (the Unicode
+    mathematical bold letters: MathML Core has no ``mathvariant="bold"``)."""
+    base = 0x1D400 if letter.isupper() else 0x1D41A
+    return f"<mi>{chr(base + ord(letter.lower()) - ord('a'))}</mi>"
 
 
 def _dot(inner: str, marks: int = 1) -> str:
@@ -365,8 +368,10 @@ def _dot(inner: str, marks: int = 1) -> str:
 
 
 def _sup(base: str, sup: str) -> str:
-    return f"<msup>{base}<mi>{sup}</mi></msup>" if sup.isalpha() else \
-        f"<msup>{base}<mn>{sup}</mn></msup>"
+    """``base`` raised to ``sup``: a number, or an upright letter (the transpose's T)."""
+    if sup.isalpha():
+        return f'<msup>{base}<mi mathvariant="normal">{sup}</mi></msup>'
+    return f"<msup>{base}<mn>{sup}</mn></msup>"
 
 
 def _vect_of(inner: str) -> str:
