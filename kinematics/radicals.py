@@ -274,6 +274,8 @@ def split_common_factor(values: Sequence[Any], rational: bool = False
     common factor (rational and/or irrational) that makes the layout simplest — a rational one
     only when ``rational``, as the book lays out its matrices, ``(1/12)[[√3 − 3√2, …]]`` —;
     ``None`` when some value has no (affordable) exact form."""
+    if any(type(v) is float for v in values):
+        return None  # a float has no exact form (display_form would say so, slower)
     forms = [display_form(v) for v in values]
     if any(f is None for f in forms):
         return None
