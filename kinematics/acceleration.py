@@ -24,8 +24,10 @@ from kinematics.matrices import (
 )
 from kinematics.precision import (
     ZERO_E,
+    acceleration_floor_batched,
     beta_batched,
     centred_normalised,
+    error_batched,
     normalise,
 )
 from kinematics.velocity import (
@@ -126,8 +128,9 @@ def omega_dot_trace(points: object, accelerations: object, omega: object) -> np.
 
 def _acceleration_parts(
     points: object, velocities: object, accelerations: object,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """The scaled matrix of (8.28), its scale 2‖P‖‖P̈‖ + 2‖Ṗ‖² split as (pa, vv), and the βs."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The scaled matrix of (8.28), its scale 2‖P‖‖P̈‖ + 2‖Ṗ‖² split as (pa, vv), and its
+    round-off floor (at most 1)."""
     p = as_point_array(points, "points")
     v = as_point_array(velocities, "velocities")
     a = as_point_array(accelerations, "accelerations")
@@ -138,17 +141,16 @@ def _acceleration_parts(
     r, EP, nx, nr = centred_normalised(p)
     rd, EV, nxd, nrd = centred_normalised(v)
     rdd, EA, nxdd, nrdd = centred_normalised(a)
-    EV = np.where(nrd > 0, EV, ZERO_E)
-    EA = np.where(nrdd > 0, EA, ZERO_E)
     EU = np.maximum(EA, 2 * EV - EP)  # one unit for PᵀP̈ and ṖᵀṖ (8.28)
     k_a, k_v = np.ldexp(1.0, EA - EU), np.ldexp(1.0, 2 * EV - EP - EU)
     PtA = r @ np.swapaxes(rdd, -1, -2)
     S = (PtA + np.swapaxes(PtA, -1, -2)) * k_a[..., None, None] \
         + 2.0 * (rd @ np.swapaxes(rd, -1, -2)) * k_v[..., None, None]
     pa, vv = 2.0 * nr * nrdd * k_a, 2.0 * nrd * nrd * k_v
-    betas = (beta_batched(nx, nr, EP, n), beta_batched(nxd, nrd, EV, n),
-             beta_batched(nxdd, nrdd, EA, n))
-    return S, pa, vv, betas
+    floor = acceleration_floor_batched(nr, error_batched(nx, EP, n),
+                                       nrdd, error_batched(nxdd, EA, n),
+                                       nrd, error_batched(nxd, EV, n), k_a, k_v)
+    return S, pa, vv, np.minimum(floor, 1.0)
 
 
 def acceleration_compatibility_residual(points: object, velocities: object,
@@ -165,10 +167,4 @@ def acceleration_round_off_floor(points: object, velocities: object,
                                  accelerations: object) -> np.ndarray:
     """The round-off floor of :func:`acceleration_compatibility_residual` (8.28), in [0, 1]
     (:func:`kinematics.precision.acceleration_floor`, batched). Batches allowed."""
-    _, pa, vv, (bp, bv, ba) = _acceleration_parts(points, velocities, accelerations)
-    denom = pa + vv
-    with np.errstate(divide="ignore", invalid="ignore"):
-        term_a = np.where(pa > 0, pa * (bp + ba + 2.0 * bp * ba), 0.0)
-        term_v = np.where(vv > 0, vv * (2.0 * bv + 2.0 * bv * bv), 0.0)
-        floor = np.where(denom > 0, 1.01 * (term_a + term_v) / denom, 0.0) + 5.0 * 2.0**-52
-    return np.minimum(floor, 1.0)
+    return _acceleration_parts(points, velocities, accelerations)[3]

@@ -293,7 +293,8 @@ def analyze(
         S_a = [[(Ka[i][j] + Ka[j][i]) * k_a + 2.0 * Kv[i][j] * k_w for j in range(n)]
                for i in range(n)]  # (8.28)
         pa, vv = 2.0 * nP * math.sqrt(A.s2) * k_a, 2.0 * V.s2 * k_w
-        floor_a = acceleration_floor(pa, vv, P.beta, V.beta, A.beta)
+        floor_a = acceleration_floor(nP, P.err, math.sqrt(A.s2), A.err, math.sqrt(V.s2), V.err,
+                                     k_a, k_w)
         a_pairs = acceleration_pairs(geometry, V, A, units, tol)
         null_a = None
         if omega_s is not None:
@@ -324,7 +325,7 @@ def analyze(
                                  f"{_threshold(tol, floor_a)})"
                                  + (": ω̇ shown is the best rigid fit (least squares)."
                                     if omega_dot is not None else ".")))
-        if floor_a > tol and not coincident and A.beta < 1.0:
+        if floor_a > tol and not coincident:
             warnings.append(_floor_note(NoteCode.ACCELERATION_ROUND_OFF, "accelerations",
                                         floor_a, tol))
 

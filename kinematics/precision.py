@@ -101,10 +101,13 @@ class Centred:
     * ``norms``: ‖x_i‖ + √3·tiny in the units of ``r``, ``tiny`` being the smallest normal
       number in those units: the rows' own sizes, which bound their errors (pair floors);
     * ``beta``: β_X of the module docs, BETA_COEFF·√(Σ norms_i²)/‖X‖_F (``inf`` when every
-      offset is exactly zero).
+      offset is exactly zero);
+    * ``err``: β_X‖X‖_F, the absolute error bound of the offsets in the units of ``r`` (finite
+      even when every offset is zero: the floors are built from it, so that a zero ‖X‖ never
+      meets an infinite β).
     """
 
-    __slots__ = ("rows", "e", "c", "r", "k", "E", "s2", "norms", "tiny", "beta", "n")
+    __slots__ = ("rows", "e", "c", "r", "k", "E", "s2", "norms", "tiny", "err", "beta", "n")
 
     def __init__(self, rows: list[list[float]]) -> None:
         n = len(rows)
@@ -130,7 +133,8 @@ class Centred:
             # Offsets of moderate size, not round-off: used as they are (2^0 units).
             self.rows, self.e, self.c, self.r, self.k, self.E = rows, 0, (m0, m1, m2), r0, 1.0, 0
             self.s2, self.norms, self.tiny = s2, norms, TINY
-            self.beta = BETA_COEFF * math.sqrt(nn / s2)
+            self.err = BETA_COEFF * math.sqrt(nn)
+            self.beta = self.err / math.sqrt(s2)
             return
         if not (_LOW2 <= s2 and nn <= _HIGH2):  # squares over- or underflowed, or all zero
             self._extreme(rows)
@@ -154,8 +158,8 @@ class Centred:
         self.s2 = s2 * k * k
         norms = [math.sqrt(t) * k + t3 for t in sizes]
         self.norms, self.tiny = norms, tiny
-        self.beta = BETA_COEFF * math.sqrt(sum([t * t for t in norms]) / self.s2) \
-            if self.s2 > 0.0 else math.inf
+        self.err = BETA_COEFF * math.sqrt(sum([t * t for t in norms]))
+        self.beta = self.err / math.sqrt(self.s2) if self.s2 > 0.0 else math.inf
 
     def _extreme(self, rows: list[list[float]]) -> None:
         """Rows whose squares leave the moderate range, or identical rows: scaled by 2^−e
@@ -167,6 +171,7 @@ class Centred:
             self.rows, self.e, self.c, self.k, self.E = rows, 0, (0.0, 0.0, 0.0), 1.0, ZERO_E
             self.r = [(0.0, 0.0, 0.0)] * n
             self.s2, self.norms, self.tiny, self.beta = 0.0, [TINY] * n, TINY, math.inf
+            self.err = BETA_COEFF * math.sqrt(n) * TINY
             return
         e = _exponent(big)
         rows = [[math.ldexp(x, -e) for x in row] for row in rows]
@@ -208,19 +213,40 @@ def velocity_floor(beta_p: _F, beta_v: _F) -> _F:
     return 1.01 * (beta_p + beta_v + 3.0 * beta_p * beta_v) + 4.0 * EPS
 
 
-def acceleration_floor(pa: float, vv: float, beta_p: float, beta_v: float,
-                       beta_a: float) -> float:
-    """Round-off floor of the residual of (8.28), ``pa`` = 2‖P‖‖P̈‖ and ``vv`` = 2‖Ṗ‖².
+def _acceleration_floor_terms(n_p: _F, d_p: _F, n_a: _F, d_a: _F, n_v: _F, d_v: _F,
+                              k_a: _F, k_w: _F) -> tuple[_F, _F]:
+    """The bound's numerator and the residual's scale of :func:`acceleration_floor`."""
+    denom = 2.0 * n_p * n_a * k_a + 2.0 * n_v * n_v * k_w
+    num = (2.0 * k_a * (n_a * d_p + d_a * (n_p + 2.0 * d_p))
+           + 4.0 * k_w * d_v * (n_v + d_v))
+    return num, denom
 
-    The perturbation of P̈ᵀP + PᵀP̈ is at most 2‖P‖‖P̈‖(β_P + β_P̈ + β_Pβ_P̈), that of 2ṖᵀṖ at
-    most 2‖Ṗ‖²(2β_Ṗ + β_Ṗ²); doubled second-order terms cover ‖X*‖ vs ‖X‖; 5ε of arithmetic.
+
+def acceleration_floor(n_p: float, d_p: float, n_a: float, d_a: float, n_v: float, d_v: float,
+                       k_a: float, k_w: float) -> float:
+    """Round-off floor of the residual of (8.28), ‖P̈ᵀP + 2ṖᵀṖ + PᵀP̈‖/(2‖P‖‖P̈‖ + 2‖Ṗ‖²).
+
+    ``n_x`` = ‖X‖_F and ``d_x`` = β_X‖X‖_F, its absolute error bound, for X = P, P̈, Ṗ, each in
+    its own units; ``k_a`` brings products of P and P̈ and ``k_w`` products of Ṗ and Ṗ into one
+    unit. The perturbation of P̈ᵀP + PᵀP̈ is at most 2(‖P̈‖d_P + ‖P‖d_P̈ + d_Pd_P̈), that of
+    2ṖᵀṖ at most 2(2‖Ṗ‖d_Ṗ + d_Ṗ²); doubled second-order terms cover ‖X*‖ vs ‖X‖; 5ε of
+    arithmetic. In absolute form, so that an X whose offsets are all zero (equal accelerations,
+    P̈ = O) still contributes its error, and no 0·∞ arises. A zero scale means a zero residual
+    (a translation with equal accelerations): the floor is then 5ε.
     """
-    denom = pa + vv
-    if denom == 0.0:
-        return 5.0 * EPS
-    num = pa * (beta_p + beta_a + 2.0 * beta_p * beta_a) + vv * (2.0 * beta_v
-                                                                 + 2.0 * beta_v * beta_v)
-    return 1.01 * num / denom + 5.0 * EPS
+    num, denom = _acceleration_floor_terms(n_p, d_p, n_a, d_a, n_v, d_v, k_a, k_w)
+    return 1.01 * num / denom + 5.0 * EPS if denom > 0.0 else 5.0 * EPS
+
+
+def acceleration_floor_batched(n_p: np.ndarray, d_p: np.ndarray, n_a: np.ndarray,
+                               d_a: np.ndarray, n_v: np.ndarray, d_v: np.ndarray,
+                               k_a: np.ndarray, k_w: np.ndarray) -> np.ndarray:
+    """:func:`acceleration_floor` for batches. A set whose offsets are all zero may have a huge
+    error bound in its scaled units: its floor is then large (clamped by the caller) or its
+    scale zero."""
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        num, denom = _acceleration_floor_terms(n_p, d_p, n_a, d_a, n_v, d_v, k_a, k_w)
+        return np.where(denom > 0, 1.01 * num / denom, 0.0) + 5.0 * EPS
 
 
 def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:
@@ -289,6 +315,13 @@ def centred_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     nx = np.ldexp(np.sqrt(np.sum(xs * xs, axis=(-2, -1))), -f)
     nr = np.sqrt(np.sum(r * r, axis=(-2, -1)))
     return r, np.where(nx > 0, e + f, ZERO_E), nx, nr
+
+
+def error_batched(nx: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
+    """β_X‖X‖_F, the absolute error bound of the offsets (in their scaled units), for batches
+    (see :func:`beta_batched`)."""
+    tiny = np.ldexp(1.0, np.clip(-1022 - E, -1100, 1000))
+    return (DATA_PRECISION + (n + 2) * EPS / 2) * (nx + math.sqrt(3 * n) * tiny)
 
 
 def beta_batched(nx: np.ndarray, nr: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:

@@ -58,12 +58,15 @@ def _norm(rows: list[list[float]]) -> float:
     return math.sqrt(v3.sumsq(rows))
 
 
-def _beta(norm_rows: float, norm_X: float, n: int, e: int) -> float:
-    """β of the module docs of :mod:`kinematics.precision`, for offsets X of norm ``norm_X``
-    built from rows of norm ``norm_rows`` (both in units of 2^e)."""
-    if norm_X == 0.0:
-        return math.inf
-    return BETA_COEFF * (norm_rows + math.sqrt(3 * n) * math.ldexp(TINY, -e)) / norm_X
+def _err(norm_rows: float, n: int, e: int) -> float:
+    """β‖X‖ of the module docs of :mod:`kinematics.precision`: the absolute error bound of
+    offsets built from rows of norm ``norm_rows`` (in units of 2^e)."""
+    return BETA_COEFF * (norm_rows + math.sqrt(3 * n) * math.ldexp(TINY, -e))
+
+
+def _beta(err: float, norm_X: float) -> float:
+    """β = error bound / ‖X‖ (∞ when X = O)."""
+    return err / norm_X if norm_X > 0.0 else math.inf
 
 
 def spherical_compatibility(
@@ -97,10 +100,12 @@ def spherical_compatibility(
     f = max(math.frexp(big_q)[1], -SATURATION_BITS) if big_q > 0 else 0
     Q = [[math.ldexp(x, -f) for x in row] for row in Q]
     nQ = _norm(Q)
-    beta_q = _beta(math.ldexp(_norm(rows[:-1]) + math.sqrt(n) * v3.norm(o_s), -f), nQ, n, e + f)
+    err_q = _err(math.ldexp(_norm(rows[:-1]) + math.sqrt(n) * v3.norm(o_s), -f), n, e + f)
+    beta_q = _beta(err_q, nQ)
     Qd, ev = _scaled(vl)  # Q̇ = [ṗ_i] (ȯ = 0)
     nQd = _norm(Qd)
-    beta_v = _beta(nQd, nQd, n, ev)
+    err_v = _err(nQd, n, ev)
+    beta_v = _beta(err_v, nQd)
     K = v3.gram(Q, Qd)
     S = [[K[i][j] + K[j][i] for j in range(n)] for i in range(n)]
     floor = velocity_floor(beta_q, beta_v)
@@ -116,7 +121,7 @@ def spherical_compatibility(
         S_a = [[(Ka[i][j] + Ka[j][i]) * k_a + 2.0 * Kv[i][j] * k_v for j in range(n)]
                for i in range(n)]
         pa, vv = 2.0 * nQ * nQdd * k_a, 2.0 * nQd * nQd * k_v
-        floor_a = acceleration_floor(pa, vv, beta_q, beta_v, _beta(nQdd, nQdd, n, ea))
+        floor_a = acceleration_floor(nQ, err_q, nQdd, _err(nQdd, n, ea), nQd, err_v, k_a, k_v)
         res_a = frobenius(S_a) / (pa + vv) if pa + vv > 0 else 0.0
         parts.append((res_a, floor_a, S_a, pa + vv,
                       sum([Ka[i][i] for i in range(n)]) * k_a + nQd * nQd * k_v))

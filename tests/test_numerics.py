@@ -63,6 +63,9 @@ def assert_all_finite(x: object, path: str = "analysis") -> None:
         assert np.all(np.isfinite(x)), f"{path} has {x}"
     elif isinstance(x, float):
         assert math.isfinite(x), f"{path} is {x}"
+    elif isinstance(x, str):
+        words = set(x.lower().replace("(", " ").replace(")", " ").replace(",", " ").split())
+        assert not words & {"nan", "inf", "-inf"}, f"{path} says {x!r}"
 
 
 def conditioning(m) -> tuple[float, float, float]:
@@ -529,3 +532,53 @@ def test_the_analysis_modules_import_one_way() -> None:
 
     assert not [m for m in core if reaches(m, m, {m})]
     assert "analysis" not in graph["spherical"] and "analysis" in graph["wrench"]
+
+
+# ------------------------------------------------- accelerations whose offsets vanish
+
+
+CUBE_P = np.array([[0.0, 0, 0], [0, 1, 0], [0, 1, 1]])
+CUBE_V = np.array([[1.0, 1, 0], [0, 1, 1], [-1, 0, 1]])  # ω = (1, −1, 1), Example 8.2.1 (c)
+
+
+@pytest.mark.parametrize("accel", [0.0, 9.81, 1e6])
+def test_equal_accelerations_of_a_spinning_body_are_flagged_with_a_finite_floor(
+        accel: float) -> None:
+    """Exercise 8.8 (zero accelerations) and equal ones: P̈ = O, but a turning body needs the
+    centripetal Ω²P. The floor is built from absolute error bounds, so P̈ = O (β_P̈ = ∞) gives a
+    finite, small floor and a clear verdict, never a NaN in a number or a sentence."""
+    a = analyze(CUBE_P, CUBE_V, np.full((3, 3), accel))
+    assert a.acceleration is not None and not a.acceleration.compatible
+    assert a.acceleration.round_off_floor < 1e-6
+    assert_all_finite(a)
+    floor = acceleration_round_off_floor(CUBE_P, CUBE_V, np.full((3, 3), accel))
+    assert float(floor) == pytest.approx(a.acceleration.round_off_floor, rel=0.5)
+
+
+def test_a_translation_with_equal_accelerations_is_compatible() -> None:
+    v = np.tile([3.0, -2.0, 1.0], (3, 1))
+    a = analyze(CUBE_P, v, np.tile([0.0, 0.0, -9.81], (3, 1)))
+    assert a.velocity.compatible and a.acceleration is not None and a.acceleration.compatible
+    assert a.omega_zero
+    assert_all_finite(a)
+
+
+def test_a_spin_up_from_rest_about_a_fixed_point_is_spherical_with_a_finite_floor() -> None:
+    """Zero velocities (Q̇ = O, β_Q̇ = ∞) and the accelerations of ω̇ × p about O: the spherical
+    test (Exercise 8.6) is passed, with finite floors."""
+    omega_dot = np.array([0.0, 0.0, 2.0])
+    a = analyze(CUBE_P + 1.0, np.zeros((3, 3)), np.cross(omega_dot, CUBE_P + 1.0),
+                fixed_point=np.zeros(3))
+    assert a.spherical is not None and a.spherical.compatible
+    assert a.omega_dot is not None and np.allclose(a.omega_dot, omega_dot)
+    assert_all_finite(a)
+
+
+def test_accelerations_whose_round_off_swamps_the_centripetal_terms_permit_no_verdict() -> None:
+    """Equal accelerations of 1e20 on a body turning at ‖ω‖ ≈ 1.7 (centripetal terms ≈ 3):
+    their round-off (16ε·1e20 ≈ 4e5) exceeds anything rigidity requires, so the data cannot be
+    called incompatible; the floor says so (1: no verdict) and a note names the cause."""
+    a = analyze(CUBE_P, CUBE_V, np.full((3, 3), 1e20))
+    assert a.acceleration is not None and a.acceleration.round_off_floor == 1.0
+    assert a.note(NoteCode.ACCELERATION_ROUND_OFF) is not None
+    assert_all_finite(a)
