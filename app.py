@@ -24,6 +24,7 @@ import signal
 import socket
 import sys
 import threading
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -95,10 +96,13 @@ def main(argv: list[str] | None = None) -> int:
 
     import viser
 
-    from scenes.session import Session
+    from scenes.session import Session, shutdown_workers
 
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    # A tab closed while its last update was being built: that update goes nowhere, which is
+    # what should happen to it (viser warns once per connection).
+    warnings.filterwarnings("ignore", message=r"Queued a \w+ on a closed connection")
     try:
         # viser prints its own URL box even with verbose=False, and for 0.0.0.0 it says
         # "localhost": the banner below says where the server can really be opened.
@@ -113,18 +117,27 @@ def main(argv: list[str] | None = None) -> int:
     server.gui.set_panel_label("Chapter 8 — rigid-body kinematics")
 
     sessions: dict[int, Session] = {}
+    departed: set[int] = set()
+    """Tabs that left while their session was still being built."""
     sessions_lock = threading.Lock()
 
     @server.on_client_connect
     def _connect(client: Any) -> None:
         session = Session(client, presets, args.preset, css=css)
         with sessions_lock:
-            sessions[client.client_id] = session
+            left = client.client_id in departed
+            departed.discard(client.client_id)
+            if not left:
+                sessions[client.client_id] = session
+        if left:
+            session.close()
 
     @server.on_client_disconnect
     def _disconnect(client: Any) -> None:
         with sessions_lock:
             session = sessions.pop(client.client_id, None)
+            if session is None:
+                departed.add(client.client_id)
         if session is not None:
             session.close()
             if os.environ.get("K8_TIMING") and session.timing.samples:
@@ -142,6 +155,14 @@ def main(argv: list[str] | None = None) -> int:
             pass
     except KeyboardInterrupt:
         pass
+    # Clean stop under load: every session drops its pending inputs, queued updates are
+    # cancelled, then the server closes the connections.
+    with sessions_lock:
+        closing = list(sessions.values())
+        sessions.clear()
+    for session in closing:
+        session.close()
+    shutdown_workers()
     server.stop()
     return 0
 

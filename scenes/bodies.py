@@ -8,11 +8,16 @@ speed (Example 8.3.1 c, Exercise 8.1 e).
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 import trimesh
+
+from kinematics.bodyset import MinSpeedSet, min_speed_set
 
 SHAPES = ("cube", "plate", "tetrahedron", "ball", "mesh")
 
@@ -67,6 +72,51 @@ def build_body(spec: BodySpec) -> trimesh.Trimesh:
         # Not reachable for the built-in shapes; a mesh file is checked in _mesh.
         raise BodyError(f"{spec.shape}: the mesh is not a closed solid")
     return mesh
+
+
+MIN_SPEED_CACHE = 64
+"""Minimum-speed sets a shared body remembers (distinct screw axes, least recent dropped)."""
+
+
+class Body:
+    """A preset's body, built once per :class:`BodySpec` and shared read-only by every
+    session that shows it (:func:`shared_body`): the mesh, its arrays as the browser gets
+    them, and the minimum-speed sets already found on it, by screw axis."""
+
+    def __init__(self, mesh: trimesh.Trimesh) -> None:
+        self.mesh = mesh
+        self.vertices = np.asarray(mesh.vertices, dtype=float)
+        self.faces = np.asarray(mesh.faces, dtype=np.int64)
+        self.vertices.setflags(write=False)
+        self.faces.setflags(write=False)
+        self._min_speed: OrderedDict[bytes, MinSpeedSet] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def min_speed_set(self, axis_point: np.ndarray, axis_direction: np.ndarray) -> MinSpeedSet:
+        """:func:`kinematics.bodyset.min_speed_set` on this body, computed once per axis (the
+        same data give the same axis: nothing is recomputed for an unchanged ω and ċ)."""
+        key = _axis_key(axis_point, axis_direction)
+        with self._lock:
+            found = self._min_speed.get(key)
+            if found is not None:
+                self._min_speed.move_to_end(key)
+                return found
+        result = min_speed_set(self.vertices, self.faces, axis_point, axis_direction)
+        with self._lock:
+            self._min_speed[key] = result
+            while len(self._min_speed) > MIN_SPEED_CACHE:
+                self._min_speed.popitem(last=False)
+        return result
+
+
+def _axis_key(axis_point: np.ndarray, axis_direction: np.ndarray) -> bytes:
+    return np.asarray(axis_point, float).tobytes() + np.asarray(axis_direction, float).tobytes()
+
+
+@lru_cache(maxsize=32)
+def shared_body(spec: BodySpec) -> Body:
+    """The :class:`Body` of ``spec``, built on first use (then shared; do not modify it)."""
+    return Body(build_body(spec))
 
 
 def _vec(value: object, field: str) -> np.ndarray:

@@ -74,6 +74,20 @@ def dashes(a: np.ndarray, b: np.ndarray, count: int = 9, duty: float = 0.55) -> 
     return np.stack([a + t0[:, None] * d, a + t1[:, None] * d], axis=1)
 
 
+def rotation_from_x(direction: np.ndarray) -> tuple[float, float, float, float]:
+    """The unit quaternion (w, x, y, z) that turns the x axis onto ``direction`` (a node drawn
+    along x in its own frame is then pointed by its pose, not by re-sent geometry)."""
+    e = np.asarray(direction, float)
+    e = e / np.linalg.norm(e)
+    c = float(e[0])  # cos of the angle between x and e
+    if c < -1.0 + 1e-12:
+        return (0.0, 0.0, 0.0, 1.0)  # half a turn about z
+    axis = np.array([0.0, -e[2], e[1]])  # x × e
+    w = np.sqrt(0.5 * (1.0 + c))
+    v = axis / (2.0 * w)
+    return (float(w), float(v[0]), float(v[1]), float(v[2]))
+
+
 def segment(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The one segment from ``a`` to ``b`` as a (1, 2, 3) array."""
     return np.array([[a, b]], dtype=float)

@@ -13,6 +13,7 @@ Drawing geometry only: nothing here knows what a label says or means.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -77,6 +78,7 @@ class Projection:
     """tan(vertical field of view / 2): the screen's half height at unit depth."""
     near: float
     """Points nearer than this depth (or behind the camera) have no screen position."""
+    _frame: tuple[Vec3, Vec3, Vec3, Vec3] = field(init=False, repr=False, compare=False)
 
     @classmethod
     def look_at(cls, eye: np.ndarray, target: np.ndarray, viewport: Viewport,
@@ -90,23 +92,33 @@ class Projection:
         up = np.cross(right, forward)
         return cls(eye, forward, right, up, 0.5 * viewport.height, float(np.tan(0.5 * fov)), near)
 
+    def __post_init__(self) -> None:
+        # The frame as plain floats: a layout projects a few dozen points per update, and
+        # float arithmetic on 3-tuples is several times faster than numpy on 3-vectors.
+        frame = tuple((float(v[0]), float(v[1]), float(v[2]))
+                      for v in (self.eye, self.forward, self.right, self.up))
+        object.__setattr__(self, "_frame", frame)
+
     def _px_per_unit(self, depth: float) -> float:
         return self.half_height_px / (depth * self.tan_half_fov)
 
     def to_screen(self, point: Sequence[float] | np.ndarray) -> Vec3 | None:
         """(x, y, depth) of a world point, or None if it is not in front of the camera."""
-        d = np.asarray(point, float) - self.eye
-        depth = float(d @ self.forward)
-        if not np.isfinite(depth) or depth <= self.near:
+        (ex, ey, ez), (fx, fy, fz), (rx, ry, rz), (ux, uy, uz) = self._frame
+        dx, dy, dz = float(point[0]) - ex, float(point[1]) - ey, float(point[2]) - ez
+        depth = dx * fx + dy * fy + dz * fz
+        if not math.isfinite(depth) or depth <= self.near:
             return None
         k = self._px_per_unit(depth)
-        return float(d @ self.right) * k, float(d @ self.up) * k, depth
+        return (dx * rx + dy * ry + dz * rz) * k, (dx * ux + dy * uy + dz * uz) * k, depth
 
     def to_world(self, x: float, y: float, depth: float) -> Vec3:
         """The world point at screen pixel (x, y) and ``depth``."""
+        (ex, ey, ez), (fx, fy, fz), (rx, ry, rz), (ux, uy, uz) = self._frame
         k = self._px_per_unit(depth)
-        p = self.eye + depth * self.forward + (x / k) * self.right + (y / k) * self.up
-        return float(p[0]), float(p[1]), float(p[2])
+        a, b = x / k, y / k
+        return (ex + depth * fx + a * rx + b * ux, ey + depth * fy + a * ry + b * uy,
+                ez + depth * fz + a * rz + b * uz)
 
 
 @dataclass(frozen=True)
@@ -154,12 +166,16 @@ class Layout:
 
 
 def _overlap(box: Box, others: Sequence[Box]) -> float:
+    """Area of ``box`` covered by ``others`` (summed; plain comparisons: this is the inner
+    loop of the layout)."""
+    x0, y0, x1, y1 = box
     total = 0.0
-    for o in others:
-        w = min(box[2], o[2]) - max(box[0], o[0])
-        h = min(box[3], o[3]) - max(box[1], o[1])
-        if w > TOUCH_PX and h > TOUCH_PX:
-            total += w * h
+    for ox0, oy0, ox1, oy1 in others:
+        w = (x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0)
+        if w > TOUCH_PX:
+            h = (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0)
+            if h > TOUCH_PX:
+                total += w * h
     return total
 
 
@@ -186,7 +202,7 @@ def _place_headline(headline: Headline, projection: Projection, viewport: Viewpo
     half_h, m = 0.5 * viewport.height, viewport.margin
     w, h = headline.size
     ys = [p[1] for p in projected]
-    x = float(np.mean(xs))
+    x = sum(xs) / len(xs)
     x = min(max(x, -0.5 * viewport.width + m + w / 2), viewport.right_limit - m - w / 2)
     y = min(ys) - 14 - h / 2  # under the drawing
     if y - h / 2 < -half_h + m:
@@ -205,7 +221,7 @@ def _place(px: Vec3, label: Label, obstacles: Sequence[Box], viewport: Viewport)
     best: tuple[float, Box] | None = None
     for step in range(RING_STEPS):
         for dx, dy in order:
-            norm = float(np.hypot(dx, dy))
+            norm = math.hypot(dx, dy)
             cx = px[0] + dx * (w / 2 + 5) + dx / norm * STEP_PX * step
             cy = px[1] + dy * (h / 2 + 3) + dy / norm * STEP_PX * step
             box = _centred(cx, cy, label.size)

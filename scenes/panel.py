@@ -12,12 +12,14 @@ with the drag handles without re-entering the session.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from scenes.results_html import (
+    BLOCK_KEYS,
     FIELD_SYMBOLS,
     LEGEND_HTML,
     Units,
@@ -25,7 +27,7 @@ from scenes.results_html import (
     errors_html,
     field_label,
     preset_option,
-    results_html,
+    results_blocks,
 )
 
 if TYPE_CHECKING:
@@ -35,6 +37,10 @@ if TYPE_CHECKING:
     from scenes.state import ExpressionError, FieldKey, Frame, State
 
 T = TypeVar("T")
+
+RESULTS_CLASS = "k8-results"
+"""Every results block is wrapped in an element of this class (the CSS scope, and what the
+tests and the load client look for)."""
 
 HEADER_HTML = (
     '<div class="k8-header"><b>Rigid-body motion from point data</b> — Angeles, '
@@ -76,6 +82,13 @@ def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
     handle.value = value  # type: ignore[misc]
 
 
+def compact_css(css: str) -> str:
+    """The style sheet without comments and runs of white space (sent to every tab)."""
+    css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
+    css = re.sub(r"\s+", " ", css)
+    return re.sub(r"\s*([{};:,>])\s*", r"\1", css).strip()
+
+
 class Panel:
     """GUI handles of one client, created once (preset-independent part) and per preset."""
 
@@ -92,7 +105,7 @@ class Panel:
                                 brand_color=(0, 114, 178))
         except Exception:  # noqa: BLE001 - cosmetic only
             pass
-        self.style = gui.add_html(f"<style>{css}</style>" if css else "")
+        self.style = gui.add_html(f"<style>{compact_css(css)}</style>" if css else "")
         self.header = gui.add_html(HEADER_HTML)
         self.preset = gui.add_dropdown("Preset", options=tuple(self.option_to_id),
                                        initial_value=next(iter(self.option_to_id)))
@@ -110,7 +123,12 @@ class Panel:
                                          hint="Acceleration arrows and the angular acceleration")
         self.show_acc.on_update(self._on_show_acc)
         self.legend = gui.add_html(LEGEND_HTML)
-        self.results = gui.add_html("")
+        # The results: one HTML element per block of results_blocks(), created the first
+        # time the block has something to say, emptied when it has nothing (an update sends
+        # only the blocks whose text changed).
+        self.results = gui.add_folder(None)
+        self._blocks: dict[str, viser.GuiHtmlHandle] = {}
+        self._block_html: dict[str, str] = {}
         self.data_folder = gui.add_folder("Data (editable)")
         with self.data_folder:
             self.data_help = gui.add_html(DATA_HELP_HTML)
@@ -119,6 +137,9 @@ class Panel:
         self._field_labels: dict[FieldKey, str] = {}
         self._field_text: dict[FieldKey, str] = {}
         """The state's text of each field when the panel last wrote it (what changed since)."""
+        self._field_marked: dict[FieldKey, bool] = {}
+        self._errors_html = ""
+        self._show_acc_sent: bool | None = None
 
     @contextmanager
     def quiet(self) -> Iterator[None]:
@@ -178,12 +199,14 @@ class Panel:
             self.show_acc.visible = "accelerations" in state.vectors
             set_value(self.show_acc, show_accelerations)
             self.about.content = about_html(preset)
-            self.errors.content = ""
+            self.errors.content = self._errors_html = ""
+            self._show_acc_sent = show_accelerations
             for handle in self.fields.values():
                 handle.remove()
             self.fields = {}
             self._field_labels = {}
             self._field_text = {}
+            self._field_marked = {}
             with self.data_folder:
                 for kind in state.vectors:
                     for i, entry in enumerate(state.vectors[kind]):
@@ -203,12 +226,18 @@ class Panel:
         """Mark the bad fields (label gets "⚠") and say what is wrong; results untouched."""
         with self.quiet():
             for key, handle in self.fields.items():
-                base = self._field_labels[key]
-                handle.label = f"{base} ⚠" if key in errors else base
-            self.errors.content = errors_html(errors, labels)
+                marked = key in errors
+                if self._field_marked.get(key, False) != marked:
+                    base = self._field_labels[key]
+                    handle.label = f"{base} ⚠" if marked else base
+                    self._field_marked[key] = marked
+            html = errors_html(errors, labels)
+            if html != self._errors_html:
+                self.errors.content = self._errors_html = html
 
     def update(self, frame: Frame) -> None:
-        """Show ``frame``: fields whose data changed (a drag), the checkbox, the results."""
+        """Show ``frame``: fields whose data changed (a drag), the checkbox, the results
+        blocks whose text changed; nothing the browser already shows is sent again."""
         state = frame.state
         with self.quiet():
             for key, handle in self.fields.items():
@@ -219,8 +248,29 @@ class Panel:
                 if text != self._field_text.get(key):
                     set_value(handle, text)
                     self._field_text[key] = text
-            set_value(self.show_acc, frame.show_accelerations)
-            # One block for now; results_blocks() gives the keyed pieces to send one by one.
-            self.results.content = results_html(frame.results, self.units, frame.exact,
-                                                frame.exact_pending)
+            if frame.show_accelerations != self._show_acc_sent:
+                set_value(self.show_acc, frame.show_accelerations)
+                self._show_acc_sent = frame.show_accelerations
+            self._show_blocks(results_blocks(frame.results, self.units, frame.exact,
+                                             frame.exact_pending))
         self.show_field_errors(frame.errors, state.labels)
+
+    def _show_blocks(self, blocks: Sequence[tuple[str, str]]) -> None:
+        wanted = {key: f'<div class="{RESULTS_CLASS}">{html}</div>' for key, html in blocks}
+        for key in self._blocks.keys() - wanted.keys():
+            if self._block_html[key]:
+                self._blocks[key].content = self._block_html[key] = ""
+        for key, html in wanted.items():
+            handle = self._blocks.get(key)
+            if handle is None:
+                order = BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
+                with self.results:
+                    self._blocks[key] = self.gui.add_html(html, order=float(order))
+            elif html != self._block_html[key]:
+                handle.content = html
+            self._block_html[key] = html
+
+    def results_html(self) -> str:
+        """The results as shown: every non-empty block, in order (for tests)."""
+        return "".join(self._block_html[key] for key in sorted(
+            self._block_html, key=lambda k: self._blocks[k].order) if self._block_html[key])

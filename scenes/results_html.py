@@ -10,7 +10,7 @@ a preset file or from the user goes through :func:`html.escape` (see :func:`esc`
 
 The results are built as named blocks (:func:`results_blocks`: the velocity verdict, the ω
 table, the screw axis, the notes, …) so that an update can send only the blocks whose text
-changed; :func:`results_html` joins them into the one block shown today.
+changed (:data:`BLOCK_KEYS` orders them); :func:`results_html` joins them into one.
 """
 
 from __future__ import annotations
@@ -90,15 +90,18 @@ def field_label(kind: str, label: str) -> str:
 
 
 def _math(fragment: str, plain: str) -> str:
-    """A MathML fragment wrapped in <math>, with the plain text as its accessible label."""
-    return (f'<math display="inline" aria-label="{esc(plain)}" '
-            f'style="font-family: {MATH_FONTS}">{fragment}</math>')
+    """A MathML fragment wrapped in (inline) <math>, with the plain text as its accessible
+    label. Its fonts (:data:`MATH_FONTS`) come from the ``.k8-results math`` rule of the
+    panel's style sheet: not repeated in every formula of every update."""
+    return f'<math aria-label="{esc(plain)}">{fragment}</math>'
 
 
 def _mn(x: float) -> str:
+    """A number; a negative one as its own row, so that the minus is a prefix sign (no
+    operator spacing after a comma)."""
     text = format_float(float(x))
     if text.startswith(("−", "-")):
-        return f"<mo>−</mo><mn>{esc(text[1:])}</mn>"
+        return f"<mrow><mo>−</mo><mn>{esc(text[1:])}</mn></mrow>"
     return f"<mn>{esc(text)}</mn>"
 
 
@@ -120,9 +123,9 @@ def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) ->
 def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
     """MathML row vector "(1, −1, 1)" of floats, with its plain text."""
     values = _display_values(values, scale)
-    inner = "<mo>,</mo>".join(f"<mrow>{_mn(x)}</mrow>" for x in values)
+    inner = "<mo>,</mo>".join(_mn(x) for x in values)
     plain = "(" + ", ".join(format_float(float(x)) for x in values) + ")"
-    return _math(f"<mrow><mo>(</mo>{inner}<mo>)</mo></mrow>", plain)
+    return _math(f"<mo>(</mo>{inner}<mo>)</mo>", plain)
 
 
 def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
@@ -450,6 +453,12 @@ def wrench_blocks(w: WrenchAnalysis, state: State, units: Units, exact: ExactFor
         ("pending", _PENDING if exact_pending else ""),
     ]
     return [block for block in out if block[1]]
+
+
+BLOCK_KEYS = ("velocity", "moments", "error", "collinear", "trace_singular", "omega_zero",
+              "omega", "wrench", "screw", "min_speed", "acceleration", "spherical", "notes",
+              "pending", "conditions")
+"""Every key :func:`results_blocks` may give, in the order the blocks are shown."""
 
 
 def results_blocks(results: Results, units: Units, exact: ExactForms | None = None,

@@ -3,27 +3,28 @@
 Flow, in one direction only::
 
     input (drag a gizmo, type in a field, pick a preset)       on_gizmo / edit_field / load_preset
-      -> Session.state       plain data (scenes.state.State)
-      -> compute(state)      kinematics.analyze  ->  Results
-      -> Frame               what to show: results, exact forms, field errors, modes
-      -> View.update(frame) + Panel.update(frame)   scene nodes and panel changed in place
+      -> Session._pending    the latest input of each source, in arrival order
+      -> the session's worker (one at a time per session, on a pool shared by all sessions):
+         apply the inputs -> State -> compute(state) -> Frame
+         -> View.update(frame) + Panel.update(frame)   only what differs from what is shown
+         -> flush
 
 The session is the only part that knows the others: the view and the panel get plain data
 (:class:`~scenes.state.Frame`) and report the student's actions through callbacks
 (``on_gizmo`` and :class:`~scenes.panel.PanelCallbacks`); neither imports this module.
 
-Every handler runs under the session's lock: viser runs plain ``def`` callbacks in a thread
-pool, so two events of one tab may arrive on two threads at once. Sessions share nothing
-mutable; one student's drag never touches another tab's scene.
+Latest value wins: an event handler only records its input (a handle's latest pose replaces
+the one still waiting; a field's latest text replaces its earlier one and moves to the end, so
+inputs are applied in the order they were last given) and makes sure one job of this session
+is queued on the shared pool. That job takes everything pending, applies it in order,
+computes and renders once, flushes, and queues itself again if more arrived meanwhile (at
+the back of the pool's queue: busy sessions take turns). Poses that arrive while a render
+runs are coalesced; no typed value is lost or applied out of order, and the last input is
+what the session ends showing. No thread waits on a session's lock; no thread per session.
 
-Exact results (sympy) are computed off the lock (:mod:`scenes.exact_jobs`), only when every
-input is exact, on preset load and on typed edits — never per drag event.
-
-Seams for a per-session worker: the input handlers only turn an event into a new
-:class:`~scenes.state.State` (``State.with_entry``) and call :meth:`Session._recompute`;
-``compute`` → :meth:`Session.frame` → :meth:`Session._render` is the whole output side. A
-worker that keeps only the latest pending input per session would run that tail; the
-``Frame`` it renders is a value, so it can be compared with the last one sent.
+Exact results (sympy) are computed off the session (:mod:`scenes.exact_jobs`), only when
+every input is exact, on preset load and on typed edits — never per drag event; they come
+back as one more pending input.
 """
 
 from __future__ import annotations
@@ -31,17 +32,18 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections import deque
+from collections import OrderedDict, deque
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from kinematics.errors import ExpressionError
 from kinematics.expressions import parse_vector_text
 from scenes import exact_jobs
-from scenes.bodies import build_body
+from scenes.bodies import Body, shared_body
 from scenes.panel import Panel, PanelCallbacks
 from scenes.state import (
     ExactForms,
@@ -58,7 +60,6 @@ from scenes.state import (
 from scenes.view import View
 
 if TYPE_CHECKING:
-    import trimesh
     import viser
 
     from scenes.presets import Preset
@@ -66,6 +67,16 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 DRAG_POINTS = "points"
+WORKERS = 3
+"""Threads of the pool that runs every session's updates (CPU-bound Python under one
+interpreter lock: a few are enough; more only contend)."""
+
+_POOL = ThreadPoolExecutor(max_workers=WORKERS, thread_name_prefix="session")
+
+
+def shutdown_workers() -> None:
+    """Stop the update pool (the server is stopping): queued updates are dropped."""
+    _POOL.shutdown(wait=False, cancel_futures=True)
 
 
 @dataclass
@@ -80,6 +91,42 @@ class Timing:
         return float(np.median(np.asarray(self.samples))) * 1e3
 
 
+# ----------------------------------------------------------------------------- inputs
+
+
+@dataclass(frozen=True)
+class _Pose:
+    index: int
+    position: np.ndarray
+    final: bool
+    """The release ("end") pose: applied and rendered even if the handle did not move."""
+    epoch: int
+    received: float
+
+
+@dataclass(frozen=True)
+class _Text:
+    kind: str
+    index: int
+    text: str
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Preset:
+    preset_id: str | None
+    """None: "Reset to preset" (the one shown when the reset is applied)."""
+
+
+@dataclass(frozen=True)
+class _Exact:
+    generation: int
+    result: ExactForms | None
+
+
+_Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
+
+
 class Session:
     """One browser tab: its state, its scene (:class:`View`) and its panel (:class:`Panel`)."""
 
@@ -90,6 +137,7 @@ class Session:
         self.client = client
         self.presets = presets
         self.lock = threading.RLock()
+        """Held while inputs are applied and rendered (by one thread at a time)."""
         self.closed = False
         self.state: State | None = None
         self.results: Results | None = None
@@ -99,11 +147,15 @@ class Session:
         self.show_accelerations = False
         self.errors: dict[FieldKey, ExpressionError] = {}
         self.timing = Timing()
-        self._body_mesh: trimesh.Trimesh | None = None
+        self.renders = 0
+        self._body: Body | None = None
         self._exact_generation = 0
-        self._drag_seq = 0
-        self._seq_lock = threading.Lock()
+        self._epoch = 0
+        """Preset loads applied: inputs given for an earlier preset's handles are dropped."""
         self._dragging: int | None = None
+        self._pending: OrderedDict[tuple[Any, ...], _Input] = OrderedDict()
+        self._pending_lock = threading.Lock()
+        self._scheduled = False
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.panel = Panel(client, presets, PanelCallbacks(
@@ -115,37 +167,196 @@ class Session:
             ), css=css)
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
-            self.load_preset(preset_id)
+            self._apply_preset(preset_id)
 
-    # ---- inputs ------------------------------------------------------------------------
+    # ---- inputs (any thread; they only record and return) -------------------------------
 
     def load_preset(self, preset_id: str) -> None:
-        """Show ``preset_id`` from its file's data (also "Reset to preset")."""
-        with self.lock:
+        """Show ``preset_id`` from its file's data (inputs still pending are dropped)."""
+        if preset_id in self.presets:
+            self._put(("preset",), _Preset(preset_id), drop_pending=True)
+
+    def reset(self) -> None:
+        """"Reset to preset": the current preset's data again."""
+        self._put(("preset",), _Preset(None), drop_pending=True)
+
+    def set_drag_mode(self, mode: str) -> None:
+        self._put(("mode",), str(mode))
+
+    def set_show_accelerations(self, show: bool) -> None:
+        self._put(("show_acc",), bool(show))
+
+    def edit_field(self, kind: str, index: int, text: str) -> None:
+        """A typed vector (applied by the worker; a bad entry leaves the data unchanged)."""
+        self._put(("field", kind, index), _Text(kind, index, str(text), self._epoch))
+
+    def on_gizmo(self, index: int, position: np.ndarray, phase: str) -> None:
+        """A drag-handle event (viser's event loop: returns at once)."""
+        if phase == "start":
+            self._dragging = index
+            return
+        self._put(("pose", index), _Pose(index, np.asarray(position, float).copy(),
+                                         phase == "end", self._epoch, time.perf_counter()))
+
+    def close(self) -> None:
+        """Free the session (client disconnected): pending work is dropped, nothing more is
+        sent, and the data are let go."""
+        with self._pending_lock:
+            self.closed = True
+            self._pending.clear()
+        with self.lock:  # a render in progress finishes first
+            self._exact_generation += 1
+            self.state = self.results = self.exact = None
+            self.errors.clear()
+            self._body = None
+
+    def _put(self, key: tuple[Any, ...], item: _Input, *, drop_pending: bool = False) -> None:
+        with self._pending_lock:
             if self.closed:
                 return
-            preset = self.presets[preset_id]
-            try:
-                self._body_mesh = build_body(preset.body) if preset.body is not None else None
-            except ValueError:
-                log.exception("cannot build the body of preset %s", preset_id)
-                self._body_mesh = None
-            self.state = state_from_preset(preset)
-            self.errors.clear()
-            self.exact = None
-            self._dragging = None  # the old handles are gone, and their "end" events with them
-            # A preset that gives accelerations is about them: show them from the start.
-            self.show_accelerations = "accelerations" in self.state.vectors
-            if self.drag_mode not in self.drag_modes():
-                self.drag_mode = self.drag_modes()[0]
-            with self.client.atomic():
-                self.view.build(self.state, self._body_mesh)
-                self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode,
-                                 self.show_accelerations)
-            self.results = compute(self.state, self._body_mesh)
+            if drop_pending:
+                self._pending.clear()
+            self._pending.pop(key, None)  # the latest value, at the end of the queue
+            self._pending[key] = item
+            if self._scheduled:
+                return
+            self._scheduled = True
+        self._submit()
+
+    def _submit(self) -> None:
+        try:
+            _POOL.submit(self._drain)
+        except RuntimeError:  # the pool is shut down: the server is stopping
+            with self._pending_lock:
+                self._pending.clear()
+                self._scheduled = False
+
+    # ---- the worker ----------------------------------------------------------------------
+
+    def _drain(self) -> None:
+        """One turn of this session's worker: everything pending, one render."""
+        try:
+            with self._pending_lock:
+                batch = list(self._pending.values())
+                self._pending.clear()
+            if batch and not self.closed:
+                with self.lock:
+                    if not self.closed:
+                        self._apply(batch)
+        except Exception:  # noqa: BLE001 - one bad update must not stop the session
+            if not self.closed:
+                log.exception("session update failed")
+        finally:
+            with self._pending_lock:
+                again = bool(self._pending) and not self.closed
+                self._scheduled = again
+            if again:
+                self._submit()
+
+    def _apply(self, batch: list[_Input]) -> None:
+        assert self.state is not None
+        recompute = render = schedule_exact = False
+        poses: list[float] = []
+        for item in batch:
+            if isinstance(item, _Preset):
+                self._apply_preset(item.preset_id or self.state.preset_id)
+                recompute = render = schedule_exact = False  # done by the load itself
+            elif isinstance(item, _Pose):
+                if item.epoch == self._epoch:
+                    moved = self._apply_pose(item)
+                    if item.final and self._dragging == item.index:
+                        self._dragging = None
+                    recompute |= moved
+                    render |= moved or item.final
+                    poses.append(item.received)
+            elif isinstance(item, _Text):
+                if item.epoch == self._epoch and self._apply_text(item):
+                    recompute = render = schedule_exact = True
+                else:
+                    render = True  # the error shown (or taken away)
+            elif isinstance(item, _Exact):
+                if item.generation == self._exact_generation:
+                    self.exact = item.result
+                    self.exact_pending = False
+                    render = True
+            elif isinstance(item, bool):
+                self.show_accelerations = item
+                recompute = render = True
+            elif isinstance(item, str) and item in self.drag_modes():
+                self.drag_mode = item
+                if item == "accelerations":
+                    self.show_accelerations = True
+                recompute = render = True
+        if schedule_exact:
+            self._new_exact()
+            self.exact_pending = exact_key(self.state) is not None
+        if recompute:
+            self.results = compute(self.state, self._body)
+        if render:
+            self._render()
+            now = time.perf_counter()
+            self.timing.samples.extend(now - t for t in poses)
+        if schedule_exact:
+            self._start_exact()
+
+    def _apply_pose(self, pose: _Pose) -> bool:
+        """A handle's pose into the data; True if the data changed."""
+        assert self.state is not None
+        kind = self.drag_mode
+        if kind not in self.state.vectors or not 0 <= pose.index < self.state.n:
+            return False
+        new_values = self.view.value_from_gizmo(kind, pose.index, pose.position, self.state)
+        if not np.all(np.isfinite(new_values)):
+            return False
+        if np.array_equal(new_values, self.state.vectors[kind][pose.index].values):
+            return False
+        self.state = self.state.with_entry(
+            (kind, pose.index), VectorEntry(format_vector(new_values), new_values, None))
+        self.errors.pop((kind, pose.index), None)
+        self._new_exact()  # inexact data now: nothing exact to show
+        return True
+
+    def _apply_text(self, item: _Text) -> bool:
+        """A typed vector into the data; False (and the error noted) if it is refused."""
+        assert self.state is not None
+        key = (item.kind, item.index)
+        if item.kind not in self.state.vectors or not 0 <= item.index < self.state.n:
+            return False
+        try:
+            values, exact = parse_vector_text(item.text, f"{item.kind}[{item.index}]")
+        except ExpressionError as exc:
+            self.errors[key] = exc
+            return False
+        self.errors.pop(key, None)
+        self.state = self.state.with_entry(key, VectorEntry(item.text, values, exact))
+        return True
+
+    def _apply_preset(self, preset_id: str) -> None:
+        preset = self.presets[preset_id]
+        try:
+            self._body = shared_body(preset.body) if preset.body is not None else None
+        except ValueError:
+            log.exception("cannot build the body of preset %s", preset_id)
+            self._body = None
+        self._epoch += 1
+        self.state = state_from_preset(preset)
+        self.errors.clear()
+        self._dragging = None  # the old handles are gone, and their "end" events with them
+        # A preset that gives accelerations is about them: show them from the start.
+        self.show_accelerations = "accelerations" in self.state.vectors
+        if self.drag_mode not in self.drag_modes():
+            self.drag_mode = self.drag_modes()[0]
+        self._new_exact()
+        self.exact_pending = exact_key(self.state) is not None
+        self.results = compute(self.state, self._body)
+        with self.client.atomic():
+            self.view.build(self.state, self._body.mesh if self._body is not None else None,
+                            self.drag_mode)
+            self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode,
+                             self.show_accelerations)
             self.view.fit_to_results(self.results)
             self._render()
-            self._schedule_exact()
+        self._start_exact()
 
     def drag_modes(self) -> list[str]:
         """What the gizmos may move: the vector field(s) of the preset, or the points."""
@@ -156,91 +367,6 @@ class Session:
             modes.append("accelerations")
         return modes
 
-    def reset(self) -> None:
-        with self.lock:
-            if self.state is not None:
-                self.load_preset(self.state.preset_id)
-
-    def set_drag_mode(self, mode: str) -> None:
-        with self.lock:
-            if self.closed or self.state is None or mode not in self.drag_modes():
-                return
-            self.drag_mode = mode
-            if mode == "accelerations":
-                self.show_accelerations = True
-            self._recompute()
-
-    def set_show_accelerations(self, show: bool) -> None:
-        with self.lock:
-            if self.closed:
-                return
-            self.show_accelerations = bool(show)
-            self._recompute()
-
-    def edit_field(self, kind: str, index: int, text: str) -> bool:
-        """A typed vector. Returns True if accepted; a bad entry leaves the state unchanged."""
-        with self.lock:
-            if self.closed or self.state is None or kind not in self.state.vectors:
-                return False
-            if not 0 <= index < self.state.n:
-                return False
-            try:
-                values, exact = parse_vector_text(text, f"{kind}[{index}]")
-            except ExpressionError as exc:
-                self.errors[(kind, index)] = exc
-                with self.client.atomic():
-                    self.panel.show_field_errors(self.errors, self.state.labels)
-                self.client.flush()
-                return False
-            self.errors.pop((kind, index), None)
-            self.state = self.state.with_entry((kind, index), VectorEntry(text, values, exact))
-            self._recompute()
-            self._schedule_exact()
-            return True
-
-    def on_gizmo(self, index: int, position: np.ndarray, phase: str) -> None:
-        """A drag-handle event (viser thread pool). Recomputes on every "update" event."""
-        t0 = time.perf_counter()
-        with self._seq_lock:  # not the session lock: counts arrivals while a recompute runs
-            self._drag_seq += 1
-            seq = self._drag_seq
-        with self.lock:
-            if self.closed or self.state is None:
-                return
-            if phase == "start":
-                self._dragging = index
-                return
-            if phase == "update" and seq != self._drag_seq:
-                return  # a newer event is queued behind us with a later pose: skip this one
-            if phase == "end":
-                self._dragging = None
-            kind = self.drag_mode
-            if kind not in self.state.vectors or not 0 <= index < self.state.n:
-                return
-            new_values = self.view.value_from_gizmo(kind, index, np.asarray(position, float),
-                                                    self.state)
-            if not np.all(np.isfinite(new_values)):
-                return
-            old = self.state.vectors[kind][index]
-            changed = not np.array_equal(new_values, old.values)
-            if not changed and phase != "end":
-                return
-            if changed:
-                self.state = self.state.with_entry(
-                    (kind, index), VectorEntry(format_vector(new_values), new_values, None))
-                self.errors.pop((kind, index), None)
-                self.exact = None
-                self.exact_pending = False
-                self._exact_generation += 1  # a pending exact result is for the old data
-            self._recompute()
-            self.timing.samples.append(time.perf_counter() - t0)
-
-    def close(self) -> None:
-        """Free the session (client disconnected)."""
-        with self.lock:
-            self.closed = True
-            self._exact_generation += 1
-
     # ---- update cycle ------------------------------------------------------------------
 
     def frame(self) -> Frame:
@@ -249,51 +375,59 @@ class Session:
         return Frame(self.results, self.exact, self.exact_pending, dict(self.errors),
                      self.drag_mode, self.show_accelerations, self._dragging)
 
-    def _recompute(self) -> None:
-        assert self.state is not None
-        self.results = compute(self.state, self._body_mesh)
-        self._render()
-
     def _render(self) -> None:
         frame = self.frame()
         with self.client.atomic():
             self.view.update(frame)
             self.panel.update(frame)
         self.client.flush()
+        self.renders += 1
 
-    def _schedule_exact(self) -> None:
-        """Start the exact computation if every input is exact; the panel shows it when done."""
-        assert self.state is not None
+    def _new_exact(self) -> None:
+        """The data changed: exact forms computed (or being computed) for the old are stale."""
         self._exact_generation += 1
-        generation = self._exact_generation
         self.exact = None
-        if exact_key(self.state) is None:
-            if self.exact_pending:
-                self.exact_pending = False
-                self._render()
+        self.exact_pending = False
+
+    def _start_exact(self) -> None:
+        """Start the exact computation the panel says is pending (after the decimals were
+        sent); it comes back as one more input."""
+        assert self.state is not None
+        if not self.exact_pending:
             return
-        self.exact_pending = True
+        generation = self._exact_generation
 
         def wanted() -> bool:
             return generation == self._exact_generation and not self.closed
 
         def deliver(result: ExactForms | None) -> None:
-            with self.lock:
-                if not wanted():
-                    return
-                self.exact = result
-                self.exact_pending = False
-                self._render()
+            if wanted():
+                self._put(("exact",), _Exact(generation, result))
 
-        exact_jobs.submit(self.state, wanted, deliver)
+        try:
+            exact_jobs.submit(self.state, wanted, deliver)
+        except RuntimeError:  # its pool is shut down: the server is stopping
+            self.exact_pending = False
 
-    def wait_exact(self, timeout: float = 10.0) -> bool:
-        """Block until the pending exact computation finished (for tests)."""
+    # ---- for tests and benchmarks -------------------------------------------------------
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until every input given so far has been applied and rendered."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            with self.lock:
-                if not self.exact_pending:
+            with self._pending_lock:
+                if not self._scheduled and not self._pending:
                     return True
-            time.sleep(0.01)
+            time.sleep(0.002)
         return False
 
+    def wait_exact(self, timeout: float = 10.0) -> bool:
+        """Block until the pending exact computation finished and was shown (for tests)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.wait_idle(max(0.0, deadline - time.monotonic())):
+                with self.lock:
+                    if not self.exact_pending:
+                        return True
+            time.sleep(0.01)
+        return False

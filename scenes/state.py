@@ -10,10 +10,11 @@ state), :class:`ExactForms` (what :func:`compute_exact` made of it with sympy), 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -23,8 +24,7 @@ from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.expressions import parse_vector_text
 
 if TYPE_CHECKING:
-    import trimesh
-
+    from kinematics.bodyset import MinSpeedSet
     from scenes.presets import Preset
 
 __all__ = ["KINDS", "ExactForms", "FieldKey", "Frame", "Results", "State",
@@ -174,20 +174,36 @@ class Results:
     """A message when the core refused the data (e.g. an InputError)."""
 
 
-def compute(state: State, body: trimesh.Trimesh | None) -> Results:
-    """Run the kinematics core on ``state`` (floats; the only place the app calls it)."""
+class Body(Protocol):
+    """What :func:`compute` needs of a body (:class:`scenes.bodies.Body`)."""
+
+    def min_speed_set(self, axis_point: np.ndarray, axis_direction: np.ndarray
+                      ) -> MinSpeedSet: ...
+
+
+def compute(state: State, body: Body | None) -> Results:
+    """Run the kinematics core on ``state`` (floats; the only place the app calls it).
+
+    The body's minimum-speed set comes from :meth:`scenes.bodies.Body.min_speed_set`, which
+    remembers it by screw axis: data that leave ω and ċ as they were (an acceleration
+    dragged, a checkbox, a mode, the exact forms arriving) do not recompute it.
+    """
     try:
         if state.wrench:
             return Results(state, wrench=analyze_wrench(
                 state.points(), state.array("moments"), labels=state.labels))
-        return Results(state, analysis=analyze(
+        analysis = analyze(
             state.points(),
             state.array("velocities"),
             state.array("accelerations"),
-            body=body,
             fixed_point=state.fixed_point,
             labels=state.labels,
-        ))
+        )
+        axis = analysis.screw_axis
+        if body is not None and axis is not None:
+            analysis = dataclasses.replace(
+                analysis, min_speed_set=body.min_speed_set(axis.point, axis.direction))
+        return Results(state, analysis=analysis)
     except KinematicsError as exc:
         return Results(state, error=str(exc))
 

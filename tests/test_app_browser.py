@@ -31,7 +31,8 @@ FIRST = next(iter(PRESETS))
 
 
 def results_text(page: Any) -> str:
-    return page.locator(".k8-results").inner_text()
+    """The results as read: every block (an element of class k8-results each), in order."""
+    return "\n".join(page.locator(".k8-results").all_inner_texts())
 
 
 def verdict(page: Any) -> str:

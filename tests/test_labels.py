@@ -209,7 +209,7 @@ def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
                 movable = [v.world_label, *v.point_labels, v.centroid_label, v.omega_label,
                            v.omega_dot_label, v.axis_point_label, v.axis_velocity_label,
                            v.min_label, v.fixed_label, v.verdict]
-                fixed = [v.axis_label, *(label for _, label in v.pairs.values())]
+                fixed = [v.axis_label, *v.pair_labels.values()]
                 for group, handles in ((placed, movable), (others, fixed)):
                     for h in handles:
                         if not h.visible:

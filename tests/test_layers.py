@@ -168,7 +168,8 @@ def test_project_modules_import_each_other_one_way_only() -> None:
 
 # ------------------------------------------------------------------------------ scenes
 
-SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.results_html",
+SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.nodes",
+               "scenes.results_html",
                "scenes.exact_jobs", "scenes.presets", "scenes.bodies", "scenes.netaddr",
                "scenes.cli")
 """The app's modules that must work without viser (plain data, layout, HTML, the data files,
@@ -183,7 +184,9 @@ def test_nothing_but_the_app_imports_the_session() -> None:
 def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     graph = _graph()
     scenes = {m: {d for d in deps if d.startswith("scenes.")} for m, deps in graph.items()}
-    assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels"}
+    assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels",
+                                     "scenes.nodes"}
+    assert scenes["scenes.nodes"] == set()
     assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets"}
     assert scenes["scenes.state"] <= {"scenes.presets"}, scenes["scenes.state"]
     assert scenes["scenes.results_html"] <= {"scenes.state", "scenes.presets"}

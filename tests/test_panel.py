@@ -104,5 +104,5 @@ def test_a_frame_rewrites_the_changed_fields_and_keeps_a_bad_entry(
     assert p.fields[("velocities", 1)].label.endswith("⚠")
     assert "implicit multiplication" in p.errors.content
     assert p.fields[("points", 0)].value == state.vectors["points"][0].text
-    assert "Velocities" in p.results.content and p.show_acc.value
+    assert "Velocities" in p.results_html() and p.show_acc.value
     assert rec.calls == []

@@ -4,6 +4,7 @@ handle, and the session's own handlers called directly. Plus the command line of
 
 from __future__ import annotations
 
+import inspect
 import subprocess
 import sys
 import time
@@ -74,18 +75,41 @@ def make_session(server: viser.ViserServer, preset_id: str) -> Iterator[Session]
         session.close()
 
 
+def run_callback(cb: Any, event: Any) -> None:
+    """Run a viser callback as viser does: a plain one at once, an ``async`` one to its end
+    (the session's never wait on anything)."""
+    out = cb(event)
+    if inspect.iscoroutine(out):
+        try:
+            out.send(None)
+        except StopIteration:
+            return
+        raise AssertionError("an event callback awaited something")
+
+
 def drag_event(handle: Any, position: np.ndarray, phase: str = "update") -> Any:
     """What viser passes to a gizmo callback when the browser moves it."""
     handle._impl.position = np.asarray(position, float)
     return SimpleNamespace(client=object(), client_id=1, target=handle, phase=phase)
 
 
-def fire_gizmo(session: Session, index: int, position: np.ndarray, phase: str = "update"
-               ) -> None:
-    """Run the gizmo's registered on_update callbacks, as viser's thread pool does."""
+def fire_gizmo(session: Session, index: int, position: np.ndarray, phase: str = "update",
+               *, wait: bool = True) -> None:
+    """Run the gizmo's registered on_update callbacks, as viser does; then (``wait``) let
+    the session's worker apply the pose."""
     gizmo = session.view.gizmos[index]
     for cb in gizmo._impl_aux.update_cb:
-        cb(drag_event(gizmo, position, phase))
+        run_callback(cb, drag_event(gizmo, position, phase))
+    if wait:
+        assert session.wait_idle()
+
+
+def edit(session: Session, kind: str, index: int, text: str) -> bool:
+    """Type ``text`` into a field and wait until it was applied: True if it was accepted."""
+    session.edit_field(kind, index, text)
+    assert session.wait_idle()
+    return (kind, index) not in session.errors and \
+        session.state.vectors[kind][index].text == text
 
 
 # ----------------------------------------------------------------------------- parsing
@@ -130,7 +154,7 @@ def test_preset_loads_with_results(server: viser.ViserServer) -> None:
         assert s.wait_exact()
         assert s.exact is not None and s.exact.omega is not None
         assert [int(x) for x in s.exact.omega] == [1, -1, 1]
-        html = s.panel.results.content
+        html = s.panel.results_html()
         assert 'aria-label="(1, −1, 1)"' in html
         assert "Velocities compatible" in html
         # The fields show the preset's exact text.
@@ -152,22 +176,26 @@ def test_drag_update_recomputes_omega(server: viser.ViserServer) -> None:
         assert s.panel.fields[("velocities", 0)].value == v.text
         bad = {(pc.i, pc.j) for pc in a.velocity.mismatched_pairs}
         assert bad
-        for pair in bad:
-            line, label = s.view.pairs[pair]
-            assert line.visible and label.visible and label.text.startswith("✖")
+        assert s.view.pair_lines.visible
+        assert len(s.view.pair_lines.get("points")) == 9 * len(bad)  # 9 dashes per pair
+        for pair, label in s.view.pair_labels.items():
+            assert label.visible == (pair in bad)
+            if pair in bad:
+                assert label.text.startswith("✖")
         assert "best rigid fit (least squares)" in s.view.axis_label.text
         assert s.view.axis_dashed.visible and not s.view.axis_solid.visible
         assert "fit" in s.view.omega_label.text
-        assert 'class="verdict bad"' in s.panel.results.content
-        assert "Velocities incompatible" in s.panel.results.content
+        assert 'class="verdict bad"' in s.panel.results_html()
+        assert "Velocities incompatible" in s.panel.results_html()
         fire_gizmo(s, 0, tip, "end")  # back where it started: compatible again
         assert s.results.analysis.velocity.compatible
-        assert not any(line.visible for line, _ in s.view.pairs.values())
+        assert not s.view.pair_lines.visible
+        assert not any(label.visible for label in s.view.pair_labels.values())
 
 
 def test_concurrent_drag_events_end_in_the_last_pose(server: viser.ViserServer) -> None:
-    """viser runs gizmo callbacks in a thread pool: events may overlap. The session lock
-    serialises them and the release event leaves the data at the final pose."""
+    """Events may arrive from several threads at once; the release event leaves the data at
+    the final pose."""
     from concurrent.futures import ThreadPoolExecutor
 
     with make_session(server, "example-8.2.1c") as s:
@@ -179,7 +207,7 @@ def test_concurrent_drag_events_end_in_the_last_pose(server: viser.ViserServer) 
             event = SimpleNamespace(client=object(), client_id=1, target=SimpleNamespace(
                 position=tip + 0.001 * k), phase="update")
             for cb in gizmo._impl_aux.update_cb:
-                cb(event)
+                run_callback(cb, event)
 
         with ThreadPoolExecutor(max_workers=8) as pool:
             list(pool.map(fire, range(64)))
@@ -193,6 +221,7 @@ def test_concurrent_drag_events_end_in_the_last_pose(server: viser.ViserServer) 
 def test_drag_points_mode_moves_the_point(server: viser.ViserServer) -> None:
     with make_session(server, "example-8.2.1c") as s:
         s.set_drag_mode("points")
+        assert s.wait_idle()
         p = s.state.vectors["points"][2].values.copy()
         assert np.allclose(s.view.gizmos[2].position, p)
         fire_gizmo(s, 2, p + np.array([0.2, 0.0, 0.0]))
@@ -203,26 +232,26 @@ def test_drag_points_mode_moves_the_point(server: viser.ViserServer) -> None:
 def test_bad_expression_leaves_state_unchanged(server: viser.ViserServer) -> None:
     with make_session(server, "example-8.2.1c") as s:
         state, results = s.state, s.results
-        assert not s.edit_field("velocities", 0, "2sqrt(3), 1, 0")
+        assert not edit(s, "velocities", 0, "2sqrt(3), 1, 0")
         assert s.state is state and s.results is results
         label = field_label("velocities", "P1")
         assert s.panel.fields[("velocities", 0)].label == f"{label} ⚠"
         assert "implicit multiplication" in s.panel.errors.content
-        assert not s.edit_field("velocities", 0, "__import__('os'), 0, 0")
+        assert not edit(s, "velocities", 0, "__import__('os'), 0, 0")
         assert s.state is state
-        assert s.edit_field("velocities", 0, "1, 1, 0")
+        assert edit(s, "velocities", 0, "1, 1, 0")
         assert s.panel.fields[("velocities", 0)].label == label
         assert s.panel.errors.content == ""
 
 
 def test_typed_edit_changes_the_verdict(server: viser.ViserServer) -> None:
     with make_session(server, "example-8.2.1c") as s:
-        assert s.edit_field("velocities", 1, "0, 0, 1")
+        assert edit(s, "velocities", 1, "0, 0, 1")
         comp = s.results.analysis.velocity
         assert not comp.compatible
         assert any("ṗ1 and ṗ2" in m for m in comp.messages)
         assert s.state.vectors["velocities"][1].exact is not None
-        assert s.edit_field("velocities", 1, "0, 1, 1")
+        assert edit(s, "velocities", 1, "0, 1, 1")
         assert s.results.analysis.velocity.compatible
 
 
@@ -237,8 +266,9 @@ def test_server_side_field_update_does_not_loop(server: viser.ViserServer) -> No
 
 def test_reset_restores_the_preset(server: viser.ViserServer) -> None:
     with make_session(server, "example-8.2.1c") as s:
-        s.edit_field("velocities", 1, "0, 0, 1")
+        assert edit(s, "velocities", 1, "0, 0, 1")
         s.reset()
+        assert s.wait_idle()
         assert s.results.analysis.velocity.compatible
         assert s.panel.fields[("velocities", 1)].value == "0, 1, 1"
 
@@ -247,8 +277,9 @@ def test_every_preset_loads_and_renders(server: viser.ViserServer) -> None:
     with make_session(server, next(iter(PRESETS))) as s:
         for preset_id, preset in PRESETS.items():
             s.load_preset(preset_id)
+            assert s.wait_idle()
             assert s.results.error is None, (preset_id, s.results.error)
-            html = s.panel.results.content
+            html = s.panel.results_html()
             assert "Cannot analyse" not in html
             assert preset.title.split()[0] in s.panel.about.content
             if preset.moments is not None:
@@ -262,11 +293,11 @@ def test_trace_singularity_and_collinear_flags(server: viser.ViserServer) -> Non
     with make_session(server, "exercise-8.2") as s:
         assert s.results.analysis.trace_form.singular
         assert "singular: D is singular here although the points are not collinear" in \
-            s.panel.results.content
+            s.panel.results_html()
     with make_session(server, "demo-8.3-collinear") as s:
         assert s.results.analysis.collinear
-        assert "ω not determined" in s.panel.results.content
-        assert "collinear" in s.panel.results.content
+        assert "ω not determined" in s.panel.results_html()
+        assert "collinear" in s.panel.results_html()
         assert "⚠ points collinear" in s.view.verdict.text
 
 

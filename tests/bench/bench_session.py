@@ -1,52 +1,135 @@
 """Benchmark of one drag step on the server (run by hand; not collected by pytest).
 
-    python tests/bench/bench_session.py [--events 300]
+    python tests/bench/bench_session.py [--events 300] [--baseline PATH]
 
 For a few presets, fires gizmo "update" events at a Session bound to a real viser server
-(port 0, no browser) and prints the time from the event to the flushed scene and panel
-update: analyze + view + panel + flush, median and p95 in ms. The browser sends at most one
-pose per 50 ms while dragging, so anything well below that keeps up.
+(port 0, no browser), one after the other (each applied before the next), and prints per drag
+update: the time from the event to the flushed scene and panel update (median and p95), the
+server CPU it cost (process CPU time / updates: analyze + view + panel + viser's queueing), the
+messages it queued and their size on the wire as viser would send them (zstd level 1 msgpack
+plus the raw arrays, after viser's merging of messages to the same node; decompressed in
+brackets). The browser sends at most one pose per 50 ms while dragging.
+
+``--baseline PATH`` runs the same measurements, in the same run, on another checkout of the
+project (e.g. a ``git worktree`` of ``main``) first: the figures to compare with. The core
+count and the load average are printed beside every figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import os
 import statistics
+import subprocess
 import sys
+import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-
-import viser  # noqa: E402
-
-from tests.test_session import fire_gizmo, make_session  # noqa: E402
-
+ROOT = Path(__file__).resolve().parents[2]
 PRESETS = ["example-8.2.1c", "example-8.3.1", "exercise-8.1", "exercise-8.13"]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--events", type=int, default=300)
-    args = parser.parse_args()
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+def load_note() -> str:
+    one, five, fifteen = os.getloadavg()
+    return f"[{os.cpu_count()} cpus, load {one:.2f} {five:.2f} {fifteen:.2f}]"
+
+
+class Recorder:
+    """Every message the server queues, in order."""
+
+    def __init__(self, server: Any) -> None:
+        self.messages: list[Any] = []
+        ws = server._websock_server
+        inner = ws.queue_message
+
+        def queue_message(message: Any) -> None:
+            self.messages.append(message)
+            inner(message)
+
+        ws.queue_message = queue_message
+
+
+def wire_size(messages: list[Any]) -> tuple[int, int]:
+    """(wire, decompressed) bytes of one update's messages, encoded as viser's producer does
+    (a later message to the same node and property replaces an earlier one)."""
+    import msgspec
+    import zstandard
+
+    latest: dict[Any, Any] = {}
+    for m in messages:
+        latest.pop(m.redundancy_key(), None)
+        latest[m.redundancy_key()] = m
+    buffers: list[memoryview] = []
+    inner = msgspec.msgpack.encode({
+        "messages": tuple(m.as_serializable_dict(buffers) for m in latest.values()),
+        "timestampSec": 0.0,
+        "binaryBufferLengths": tuple(b.nbytes for b in buffers),
+    })
+    raw = sum(b.nbytes for b in buffers)
+    return 16 + len(zstandard.ZstdCompressor(level=1).compress(inner)) + raw, len(inner) + raw
+
+
+def measure(events: int) -> None:
+    import viser
+
+    from tests.test_session import fire_gizmo, make_session
+
+    with contextlib.redirect_stdout(io.StringIO()):  # viser's banner
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    rec = Recorder(server)
     try:
         for pid in PRESETS:
             with make_session(server, pid) as s:
                 tip = s.view.gizmo_position("velocities", 0, s.state)
                 fire_gizmo(s, 0, tip, "start")
-                for k in range(args.events):
+                sizes, counts = [], []
+                cpu0 = time.process_time()
+                for k in range(events):
+                    before = len(rec.messages)
                     fire_gizmo(s, 0, tip + 0.001 * (k + 1) * np.array([0.0, 0.3, 1.0]))
+                    if hasattr(s, "wait_idle"):
+                        s.wait_idle()
+                    update = rec.messages[before:]
+                    counts.append(len(update))
+                    sizes.append(wire_size(update))
+                cpu = (time.process_time() - cpu0) / events * 1e3
                 fire_gizmo(s, 0, tip, "end")
                 samples = np.array(s.timing.samples) * 1e3
-            mesh = s._body_mesh
-            faces = len(mesh.faces) if mesh is not None else 0
-            print(f"{pid:16s} ({faces} faces): drag update → flushed scene  median "
-                  f"{statistics.median(samples):5.2f} ms   p95 {np.percentile(samples, 95):5.2f} ms"
-                  f"   ({len(samples)} events)")
+                faces = len(getattr(s, "_body", None).mesh.faces) if getattr(
+                    s, "_body", None) is not None else len(getattr(s, "_body_mesh").faces)
+            wire = np.array(sizes)
+            print(f"  {pid:15s} ({faces:4d} faces): event → flushed  median "
+                  f"{statistics.median(samples):5.2f} ms  p95 {np.percentile(samples, 95):5.2f} "
+                  f"ms;  CPU {cpu:4.2f} ms/update;  {np.mean(counts):4.1f} messages, "
+                  f"{np.mean(wire[:, 0]) / 1024:4.2f} KB wire ({np.mean(wire[:, 1]) / 1024:4.2f} "
+                  f"KB) per update  {load_note()}", flush=True)
     finally:
-        server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--events", type=int, default=300)
+    parser.add_argument("--baseline", type=Path, default=None,
+                        help="another checkout of the project to measure first, same run")
+    parser.add_argument("--here", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.here:
+        measure(args.events)
+        return
+    runs = ([("baseline", args.baseline.resolve())] if args.baseline else []) + [("this", ROOT)]
+    for what, root in runs:
+        print(f"{what}: {root}", flush=True)
+        # Each in its own interpreter, importing that tree's modules.
+        subprocess.run([sys.executable, str(Path(__file__).resolve()), "--here", "--events",
+                        str(args.events)], cwd=root, check=True, stderr=subprocess.DEVNULL,
+                       env={**os.environ, "PYTHONPATH": str(root)})
 
 
 if __name__ == "__main__":
