@@ -43,13 +43,16 @@ class Node:
     a label's font scale (for the label layout).
     """
 
-    __slots__ = ("_create", "_handle", "_want", "_sent", "_show", "_sent_show", "scale")
+    __slots__ = ("_create", "_handle", "_want", "_dirty", "_sent", "_show", "_sent_show",
+                 "scale")
 
     def __init__(self, create: Callable[..., Any], *,
                  scale: float = 1.0) -> None:
         self._create = create
         self._handle: Any = None
         self._want: dict[str, Any] = {}
+        self._dirty: set[str] = set()
+        """Properties set since the last commit (only those are compared)."""
         self._sent: dict[str, Any] = {}
         self._show = False
         self._sent_show = False
@@ -60,11 +63,13 @@ class Node:
     def show(self, **props: Any) -> None:
         """Show the node, with these properties changed."""
         self._want.update(props)
+        self._dirty.update(props)
         self._show = True
 
     def set(self, **props: Any) -> None:
         """Change properties, shown or not (a hidden node gets them when shown again)."""
         self._want.update(props)
+        self._dirty.update(props)
 
     def hide(self) -> None:
         self._show = False
@@ -112,15 +117,18 @@ class Node:
         if self._handle is None:
             self._handle = self._create(**self._want)
             self._sent = {k: _key(v) for k, v in self._want.items()}
+            self._dirty.clear()
             self._sent_show = True
             return 1
         changes = 0
-        for name, value in self._want.items():
+        for name in self._dirty:
+            value = self._want[name]
             key = _key(value)
             if self._sent.get(name) != key:
                 setattr(self._handle, name, value)
                 self._sent[name] = key
                 changes += 1
+        self._dirty.clear()
         if not self._sent_show:
             self._handle.visible = True
             self._sent_show = True
@@ -131,6 +139,7 @@ class Node:
         """Remove the node from the browser (if it was ever created)."""
         handle, self._handle = self._handle, None
         self._sent = {}
+        self._dirty = set(self._want)
         self._sent_show = self._show = False
         if handle is not None:
             try:

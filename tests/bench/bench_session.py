@@ -100,8 +100,9 @@ def measure(events: int) -> None:
                 cpu = (time.process_time() - cpu0) / events * 1e3
                 fire_gizmo(s, 0, tip, "end")
                 samples = np.array(s.timing.samples) * 1e3
-                faces = len(getattr(s, "_body", None).mesh.faces) if getattr(
-                    s, "_body", None) is not None else len(getattr(s, "_body_mesh").faces)
+                body = getattr(s, "_body", None)  # the baseline has _body_mesh
+                mesh = body.mesh if body is not None else getattr(s, "_body_mesh", None)
+                faces = 0 if mesh is None else len(mesh.faces)
             wire = np.array(sizes)
             print(f"  {pid:15s} ({faces:4d} faces): event → flushed  median "
                   f"{statistics.median(samples):5.2f} ms  p95 {np.percentile(samples, 95):5.2f} "
