@@ -266,6 +266,14 @@ class SceneModel:
                 for n, node in self.nodes.items()
                 if node.type == "ArrowMessage" and "points" in node.props}
 
+    def velocity_arrows(self) -> np.ndarray:
+        """The point-vector arrows (N, 2, 3): the first segments of the app's ``…_arrows`` node
+        (one node per arrow style; the points' vectors come first, in point order)."""
+        found = {n: segs for n, segs in self.arrows().items() if n.endswith("_arrows")}
+        if not found:
+            raise KeyError(f"no arrow node named …_arrows; have {sorted(self.arrows())}")
+        return list(found.values())[-1]  # the latest preset's
+
     def gui_by_label(self, label: str) -> tuple[str, Gui]:
         """The GUI element labelled ``label`` (a trailing " ⚠" error mark is ignored)."""
         hits = [(u, g) for u, g in self.gui.items()
