@@ -43,12 +43,15 @@ class Node:
     a label's font scale (for the label layout).
     """
 
-    __slots__ = ("_create", "_handle", "_want", "_dirty", "_sent", "_show", "_sent_show",
-                 "scale")
+    __slots__ = ("_create", "_assign", "_handle", "_want", "_dirty", "_sent", "_show",
+                 "_sent_show", "scale")
 
-    def __init__(self, create: Callable[..., Any], *,
-                 scale: float = 1.0) -> None:
+    def __init__(self, create: Callable[..., Any], *, scale: float = 1.0,
+                 assign: Callable[[Any, str, Any], None] = setattr) -> None:
         self._create = create
+        self._assign = assign
+        """How a changed property is set on the handle (``setattr``, or a faster equivalent
+        such as :func:`scenes.fastprops.assign`: values here are already exact-compared)."""
         self._handle: Any = None
         self._want: dict[str, Any] = {}
         self._dirty: set[str] = set()
@@ -125,7 +128,7 @@ class Node:
             value = self._want[name]
             key = _key(value)
             if self._sent.get(name) != key:
-                setattr(self._handle, name, value)
+                self._assign(self._handle, name, value)
                 self._sent[name] = key
                 changes += 1
         self._dirty.clear()
@@ -152,8 +155,9 @@ class ArrowBatch:
     """Many arrows of one style in one viser ``add_arrows`` node: one message per update for
     all of them (their ends and, when they change, their colours)."""
 
-    def __init__(self, create: Callable[..., Any]) -> None:
-        self.node = Node(create)
+    def __init__(self, create: Callable[..., Any],
+                 assign: Callable[[Any, str, Any], None] = setattr) -> None:
+        self.node = Node(create, assign=assign)
         self._ends: list[tuple[np.ndarray, np.ndarray]] = []
         self._colors: list[tuple[int, int, int]] = []
 

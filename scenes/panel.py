@@ -18,6 +18,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from scenes import fastprops
 from scenes.results_html import (
     BLOCK_KEYS,
     FIELD_SYMBOLS,
@@ -267,7 +268,7 @@ class Panel:
                 with self.results:
                     self._blocks[key] = self.gui.add_html(html, order=float(order))
             elif html != self._block_html[key]:
-                handle.content = html
+                fastprops.set_content(handle, html)
             self._block_html[key] = html
 
     def results_html(self) -> str:

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from scenes import fastprops
 from scenes.drawing import (
     BLUE,
     BODY,
@@ -115,23 +116,25 @@ class View:
 
     def _label(self, name: str, text: str, *, anchor: Anchor = "bottom-left",
                scale: float = 1.0, keep: bool = True) -> Node:
-        node = Node(partial(self.scene.add_label, name, font_screen_scale=scale), scale=scale)
+        node = Node(partial(self.scene.add_label, name, font_screen_scale=scale), scale=scale,
+                    assign=fastprops.assign)
         node.set(text=text, anchor=anchor)
         return self._keep(node) if keep else node
 
     def _sphere(self, name: str, radius: float, color: Color) -> Node:
         node = Node(partial(self.scene.add_icosphere, name, radius=radius, subdivisions=2,
-                            cast_shadow=False, receive_shadow=False))
+                            cast_shadow=False, receive_shadow=False), assign=fastprops.assign)
         node.set(color=color)
         return self._keep(node)
 
     def _lines(self, name: str, color: Color, thickness: float) -> Node:
-        node = Node(partial(self.scene.add_line_segments, name, thickness=thickness))
+        node = Node(partial(self.scene.add_line_segments, name, thickness=thickness),
+                    assign=fastprops.assign)
         node.set(colors=color)
         return self._keep(node)
 
     def _arrows(self, name: str, style: ArrowStyle) -> ArrowBatch:
-        batch = ArrowBatch(partial(self.scene.add_arrows, name, **style))
+        batch = ArrowBatch(partial(self.scene.add_arrows, name, **style), fastprops.assign)
         self._nodes.append(batch)
         return batch
 
@@ -239,7 +242,8 @@ class View:
         # Fixed point of a spherical motion.
         self.fixed_marker = self._keep(Node(partial(
             self.scene.add_box, f"{root}_fixed", color=(0, 0, 0),
-            dimensions=(1.4 * r_pt,) * 3, cast_shadow=False, receive_shadow=False)))
+            dimensions=(1.4 * r_pt,) * 3, cast_shadow=False, receive_shadow=False),
+            assign=fastprops.assign))
         self.fixed_label = self._label(f"{root}_fixed_label", "fixed point",
                                        anchor="top-left", scale=0.85)
         # Headline verdict over the body.

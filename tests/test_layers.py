@@ -185,9 +185,11 @@ def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     graph = _graph()
     scenes = {m: {d for d in deps if d.startswith("scenes.")} for m, deps in graph.items()}
     assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels",
-                                     "scenes.nodes"}
+                                     "scenes.nodes", "scenes.fastprops"}
+    assert scenes["scenes.fastprops"] == set()
     assert scenes["scenes.nodes"] == set()
-    assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets"}
+    assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets",
+                                      "scenes.fastprops"}
     assert scenes["scenes.state"] <= {"scenes.presets"}, scenes["scenes.state"]
     assert scenes["scenes.results_html"] <= {"scenes.state", "scenes.presets"}
     assert scenes["scenes.labels"] == set()

@@ -1,0 +1,59 @@
+"""Assigning a scene node's or an HTML element's property without viser's per-assignment checks.
+
+viser 1.1.1's public setters cast every value through the property's type hints and compare it
+with what the handle holds (``np.allclose`` for a pose, ``array_equal`` for an array) before they
+queue the update message: tens of microseconds each, the largest single cost of an update
+(measured with py-spy under ten dragging clients). A :class:`~scenes.nodes.Node` assigns a
+value only when it already knows it differs from what was sent, with the right type and dtype,
+so these functions do the rest of what the setters do: store the value in the handle, queue the
+same message. Other properties go through the public setters.
+
+Pinned to viser 1.1.1 (``requirements.txt``): ``tests/test_fastprops.py`` checks that each
+function queues the same message and leaves the handle as the public setter does, so a viser
+that changes its internals fails there, not in a classroom.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from viser import _messages
+
+FAST = frozenset({"position", "wxyz", "points"})
+"""The scene properties :func:`assign` sets itself (the rest: the public setter)."""
+
+
+def assign(handle: Any, name: str, value: Any) -> None:
+    """``setattr(handle, name, value)`` for a scene node handle, without the checks for
+    ``position`` / ``wxyz`` (3 / 4 floats) and ``points`` (an array, stored at the dtype the
+    handle holds, as the setter does)."""
+    if name not in FAST:
+        setattr(handle, name, value)
+        return
+    impl = handle._impl
+    if impl.removed:
+        raise RuntimeError(f"Cannot assign to {name!r} on a removed {type(handle).__name__}.")
+    if name == "points":
+        array = np.array(value, dtype=impl.props.points.dtype)  # the handle's own copy
+        impl.props.points = array
+        handle._queue_update("points", array.copy())
+        return
+    getattr(impl, name)[:] = value
+    message: _messages.Message
+    if name == "position":
+        x, y, z = (float(v) for v in value)
+        message = _messages.SetPositionMessage(impl.name, (x, y, z))
+    else:
+        w, x, y, z = (float(v) for v in value)
+        message = _messages.SetOrientationMessage(impl.name, (w, x, y, z))
+    impl.api._queue_scene_message(message)
+
+
+def set_content(handle: Any, html: str) -> None:
+    """``handle.content = html`` for an HTML element known to show something else."""
+    impl = handle._impl
+    if impl.removed:
+        raise RuntimeError(f"Cannot assign to 'content' on a removed {type(handle).__name__}.")
+    impl.props.content = html
+    handle._queue_update("content", html)

@@ -1,0 +1,119 @@
+"""scenes.fastprops queues the very messages viser's public setters queue, and leaves the handle
+as they do (pinned viser 1.1.1 internals: a viser that changes them fails here)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+import viser
+
+from scenes import fastprops
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[viser.ViserServer]:
+    with contextlib.redirect_stdout(io.StringIO()):
+        srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        yield srv
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            srv.stop()
+
+
+def recorded(server: viser.ViserServer, action: Any) -> list[Any]:
+    sent: list[Any] = []
+    ws = server._websock_server
+    inner = ws.queue_message
+    ws.queue_message = lambda m: (sent.append(m), inner(m))  # type: ignore[method-assign]
+    try:
+        action()
+    finally:
+        ws.queue_message = inner  # type: ignore[method-assign]
+    return sent
+
+
+def as_data(messages: list[Any]) -> list[Any]:
+    out = []
+    for m in messages:
+        d = m.as_serializable_dict([])
+        out.append((type(m).__name__, repr(sorted(d.items()))))
+    return out
+
+
+@pytest.mark.parametrize("name, value", [
+    ("position", (0.25, -1.5, 3.0)),
+    ("wxyz", (0.0, 1.0, 0.0, 0.0)),
+])
+def test_pose_assignment_queues_the_setters_message(server: viser.ViserServer, name: str,
+                                                     value: tuple[float, ...]) -> None:
+    a = server.scene.add_icosphere("/fp/a", radius=0.1)
+    b = server.scene.add_icosphere("/fp/b", radius=0.1)
+    try:
+        via_setter = recorded(server, lambda: setattr(a, name, value))
+        via_fast = recorded(server, lambda: fastprops.assign(b, name, value))
+        assert len(via_setter) == len(via_fast) == 1
+        got = as_data(via_fast)[0][1].replace("/fp/b", "/fp/a")
+        assert got == as_data(via_setter)[0][1]
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+        assert getattr(b, name).dtype == getattr(a, name).dtype
+    finally:
+        a.remove()
+        b.remove()
+
+
+def test_points_assignment_queues_the_setters_message_and_keeps_a_private_copy(
+        server: viser.ViserServer) -> None:
+    start = np.zeros((2, 2, 3), np.float32)
+    a = server.scene.add_arrows("/fp/arrows_a", start, (10, 20, 30))
+    b = server.scene.add_arrows("/fp/arrows_b", start, (10, 20, 30))
+    try:
+        value = np.arange(12, dtype=np.float32).reshape(2, 2, 3)
+        via_setter = recorded(server, lambda: setattr(a, "points", value))
+        via_fast = recorded(server, lambda: fastprops.assign(b, "points", value))
+        assert len(via_setter) == len(via_fast) == 1
+        ma, mb = via_setter[0], via_fast[0]
+        assert type(ma) is type(mb) and ma.updates.keys() == mb.updates.keys()
+        assert np.array_equal(ma.updates["points"], mb.updates["points"])
+        assert mb.updates["points"].dtype == ma.updates["points"].dtype
+        assert np.array_equal(a.points, b.points) and b.points.dtype == a.points.dtype
+        value[:] = -1  # the caller's buffer reused: neither the handle nor the message change
+        assert b.points[0, 0, 0] == 0.0 and mb.updates["points"][0, 0, 0] == 0.0
+    finally:
+        a.remove()
+        b.remove()
+
+
+def test_other_properties_go_through_the_public_setter(server: viser.ViserServer) -> None:
+    a = server.scene.add_icosphere("/fp/c", radius=0.1)
+    try:
+        fastprops.assign(a, "visible", False)
+        assert a.visible is False
+    finally:
+        a.remove()
+
+
+def test_html_content_queues_the_setters_message(server: viser.ViserServer) -> None:
+    a = server.gui.add_html("<p>a</p>")
+    b = server.gui.add_html("<p>a</p>")
+    try:
+        via_setter = recorded(server, lambda: setattr(a, "content", "<p>new</p>"))
+        via_fast = recorded(server, lambda: fastprops.set_content(b, "<p>new</p>"))
+        assert len(via_setter) == len(via_fast) == 1
+        assert via_setter[0].updates == via_fast[0].updates
+        assert b.content == a.content == "<p>new</p>"
+    finally:
+        a.remove()
+        b.remove()
+
+
+def test_a_removed_node_refuses_like_the_setter(server: viser.ViserServer) -> None:
+    a = server.scene.add_icosphere("/fp/d", radius=0.1)
+    a.remove()
+    with pytest.raises(RuntimeError, match="removed"):
+        fastprops.assign(a, "position", (1.0, 2.0, 3.0))
