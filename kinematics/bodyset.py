@@ -29,7 +29,9 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
+    "ClosedMesh",
     "MinSpeedSet",
+    "closed_mesh",
     "min_speed_set",
     "EmptyMeshError",
     "OpenMeshError",
@@ -100,7 +102,7 @@ def _as_finite(value, name: str, shape_msg: str, ndim: int) -> np.ndarray:
     return arr
 
 
-def _validate(vertices, faces, axis_point, axis_direction):
+def _validate_mesh(vertices, faces):
     try:
         f = np.asarray(faces)
     except (TypeError, ValueError) as exc:
@@ -125,6 +127,10 @@ def _validate(vertices, faces, axis_point, axis_direction):
     if lo < 0 or hi >= len(v):
         bad = lo if lo < 0 else hi
         raise InputError(f"vertex index {bad} is out of range 0..{len(v) - 1}", "faces")
+    return v, f
+
+
+def _validate_axis(axis_point, axis_direction):
     a = _as_finite(axis_point, "axis_point", "a 3-vector", 1)
     d = _as_finite(axis_direction, "axis_direction", "a 3-vector", 1)
     big = np.abs(d).max()
@@ -134,7 +140,7 @@ def _validate(vertices, faces, axis_point, axis_direction):
             "axis_direction")
     d = d / big                       # rescale first: no underflow / overflow in the norm
     e = d / np.linalg.norm(d)
-    return v, f, a, e
+    return a, e
 
 
 def _is_closed(f: np.ndarray, nv: int) -> bool:
@@ -238,8 +244,36 @@ def _winding_numbers_on_axis(X: np.ndarray, Y: np.ndarray, T: np.ndarray,
 # --------------------------------------------------------------------------- main function
 
 
-def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarray,
-                  axis_direction: np.ndarray) -> MinSpeedSet:
+@dataclass(frozen=True)
+class ClosedMesh:
+    """A body mesh checked once for :func:`min_speed_set` (:func:`closed_mesh`): its vertices,
+    its faces as a closed, consistently oriented triangulation (coincident copies merged), its
+    bounding box and the length tolerance derived from it."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    tol: float
+
+
+def closed_mesh(vertices: np.ndarray, faces: np.ndarray) -> ClosedMesh:
+    """Validate a body mesh once (the checks :func:`min_speed_set` makes of it), for a body
+    whose minimum-speed set is asked for many screw axes (a drag). Raises as
+    :func:`min_speed_set` does."""
+    v, f = _validate_mesh(vertices, faces)
+    used = np.bincount(f.reshape(-1), minlength=len(v)) > 0
+    ref = v if used.all() else v[used]
+    bb_lo, bb_hi = ref.min(axis=0), ref.max(axis=0)
+    size = float(np.linalg.norm(bb_hi - bb_lo))
+    if not size > 0.0:
+        raise DegenerateMeshError("all vertices of the body mesh coincide: it has no extent",
+                                  "vertices")
+    return ClosedMesh(v, _closed_faces(v, f), bb_lo, bb_hi, RELATIVE_TOLERANCE * size)
+
+
+def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
+                  axis_point: np.ndarray, axis_direction: np.ndarray) -> MinSpeedSet:
     """The set of points of a rigid body with minimum speed, given its instantaneous screw axis.
 
     Example 8.3.1 (c), Exercise 8.1 (e); speed grows with distance from the ISA (eq. 3.70 ff.),
@@ -251,7 +285,8 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
 
     Parameters
     ----------
-    vertices : (V, 3) float array, the body's mesh vertices.
+    vertices : (V, 3) float array, the body's mesh vertices; or a :class:`ClosedMesh` already
+        checked by :func:`closed_mesh` (then ``faces`` is ignored: pass None).
     faces : (F, 3) int array, a closed, consistently oriented triangulation (outward or inward;
         non-convex and non-manifold are fine; duplicated coincident vertices are merged).
     axis_point : any point of the ISA, e.g. p0 of eq. (3.70).
@@ -275,17 +310,15 @@ def min_speed_set(vertices: np.ndarray, faces: np.ndarray, axis_point: np.ndarra
     distinct lines parallel to the ISA (an exact tie, e.g. two arms symmetric about it), only
     the pieces on one of those lines are reported.
     """
-    v, f, a, e = _validate(vertices, faces, axis_point, axis_direction)
-    used = np.bincount(f.reshape(-1), minlength=len(v)) > 0
-    ref = v if used.all() else v[used]
-    bb_lo, bb_hi = ref.min(axis=0), ref.max(axis=0)
-    size = float(np.linalg.norm(bb_hi - bb_lo))
-    if not size > 0.0:
-        raise DegenerateMeshError("all vertices of the body mesh coincide: it has no extent",
-                                  "vertices")
-    tol = RELATIVE_TOLERANCE * size
+    if isinstance(vertices, ClosedMesh):
+        mesh = vertices
+    elif faces is None:
+        raise InputError("expected an (F, 3) array of vertex indices, got None", "faces")
+    else:
+        mesh = closed_mesh(vertices, faces)
+    a, e = _validate_axis(axis_point, axis_direction)
+    v, f, bb_lo, bb_hi, tol = mesh.vertices, mesh.faces, mesh.low, mesh.high, mesh.tol
     tol2 = tol * tol
-    f = _closed_faces(v, f)
 
     # Right-handed orthonormal frame (u, w, e), origin at the body's bounding-box centre.
     helper = np.zeros(3)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kinematics.bodyset import MinSpeedSet, min_speed_set
+from kinematics.bodyset import MinSpeedSet, closed_mesh, min_speed_set
 
 SHAPES = ("cube", "plate", "tetrahedron", "ball", "mesh")
 
@@ -89,6 +89,7 @@ class Body:
         self.faces = np.asarray(mesh.faces, dtype=np.int64)
         self.vertices.setflags(write=False)
         self.faces.setflags(write=False)
+        self._closed = closed_mesh(self.vertices, self.faces)  # checked once, not per drag
         self._min_speed: OrderedDict[bytes, MinSpeedSet] = OrderedDict()
         self._lock = threading.Lock()
 
@@ -101,7 +102,7 @@ class Body:
             if found is not None:
                 self._min_speed.move_to_end(key)
                 return found
-        result = min_speed_set(self.vertices, self.faces, axis_point, axis_direction)
+        result = min_speed_set(self._closed, None, axis_point, axis_direction)
         with self._lock:
             self._min_speed[key] = result
             while len(self._min_speed) > MIN_SPEED_CACHE:

@@ -21,6 +21,7 @@ from kinematics.bodyset import (
     MinSpeedSet,
     OpenMeshError,
     ZeroAxisDirectionError,
+    closed_mesh,
     min_speed_set,
 )
 from kinematics.errors import InputError
@@ -692,3 +693,30 @@ def test_wrong_shapes_and_zero_size_mesh_are_refused():
         min_speed_set(c.vertices[:, :2], c.faces, np.zeros(3), np.ones(3))
     with pytest.raises(DegenerateMeshError, match="coincide"):
         min_speed_set(np.ones((3, 3)), np.array([[0, 1, 2], [0, 2, 1]]), np.zeros(3), np.ones(3))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_mesh_checked_once_gives_the_same_set_as_the_raw_arrays(seed):
+    rng = np.random.default_rng(seed)
+    mesh = trimesh.creation.icosphere(subdivisions=1, radius=float(rng.uniform(0.1, 10.0)))
+    if rng.random() < 0.5:
+        mesh = trimesh.creation.box(extents=rng.uniform(0.1, 5.0, 3))
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    a, d = rng.normal(size=3) * 2.0, rng.normal(size=3)
+    raw = min_speed_set(v, f, a, d)
+    checked = min_speed_set(closed_mesh(v, f), None, a, d)
+    assert raw.kind == checked.kind
+    assert np.array_equal(raw.points, checked.points)
+    assert raw.distance == checked.distance
+
+
+def test_raw_vertices_without_faces_are_refused_naming_faces():
+    with pytest.raises(InputError, match="got None") as err:
+        min_speed_set(np.eye(3), None, np.zeros(3), np.ones(3))
+    assert err.value.where == "faces"
+
+
+def test_a_mesh_is_checked_when_prepared():
+    with pytest.raises(OpenMeshError):
+        closed_mesh(np.eye(3), np.array([[0, 1, 2]]))
