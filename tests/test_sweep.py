@@ -153,6 +153,19 @@ def test_degree_1_roots_are_roots_and_none_is_missed(c) -> None:
         assert _has_root_in(roots, GRID[k], GRID[k + 1])
 
 
+def test_tr_P_zero_about_every_angle_is_flagged_always_singular() -> None:
+    """uᵀPu = 0, tr P = 0 and tr(UP) = 0 (u = z): tr P(θ) ≡ 0, D singular in every frame."""
+    a, b, d = 0.7, 0.3, 0.5
+    P = np.array([[a, b, -a - b], [b, -a, a - b], [d, -d, 0.0]])  # rows sum to 0: P1 = 0
+    p = P.T + np.array([1.0, 2.0, 3.0])
+    v = np.cross([0.2, 0.4, 1.0], p - p[0])
+    s = frame_sweep(p, v, [0, 0, 1], GRID)
+    assert s.always_singular is SingularKind.TRACE_ZERO
+    assert np.all(s.trace_singular) and np.all(np.isnan(s.omega_trace))
+    assert np.all(np.isfinite(s.omega_robust))
+    assert all(a.kind is SingularKind.TRACE_SQUARES for a in s.singular_angles)
+
+
 def test_collinear_points_are_refused() -> None:
     p = np.array([[0.0, 0, 0], [1, 1, 1], [2, 2, 2]])
     with pytest.raises(CollinearPointsError):
