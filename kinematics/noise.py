@@ -36,8 +36,9 @@ from kinematics.errors import InputError
 from kinematics.matrices import J_matrix, R_matrix, as_point_array, cross_product_matrix
 from kinematics.velocity import omega_robust
 
-MAX_TRIALS = 1_000_000
-"""More trials than this in one study is refused (memory: 24·n bytes per trial and point)."""
+MAX_TRIALS = 200_000
+"""More trials than this in one study is refused: the noise takes 24 bytes per trial and point
+(58 MB for 12 points at the limit)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from kinematics import CollinearPointsError, InputError, omega_robust
 from kinematics.forward import velocity_field
-from kinematics.noise import noise_study
+from kinematics.noise import MAX_TRIALS, noise_study
 from tests.rigid import random_rigid_motion, random_rotation
 
 seeds = st.integers(0, 2**32 - 1)
@@ -143,6 +143,7 @@ def test_collinear_points_are_refused() -> None:
     ({"relative_noise": 0.1, "trials": 1}, "trials"),
     ({"relative_noise": 0.1, "trials": True}, "trials"),
     ({"relative_noise": 0.1, "trials": 2.5}, "trials"),
+    ({"relative_noise": 0.1, "trials": MAX_TRIALS + 1}, "trials"),
     ({"relative_noise": 0.1, "seed": -1}, "seed"),
     ({"relative_noise": 0.1, "speed_scale": 0.0}, "speed_scale"),
 ])
