@@ -23,7 +23,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from kinematics import (
@@ -188,6 +188,7 @@ def test_a_strain_1000_times_the_threshold_is_flagged_on_the_stretched_pair(seed
 
 @settings(max_examples=60, deadline=None)
 @given(seed=seeds, n=sizes, t=log_speed, d=log_distance)
+@example(seed=5326566, n=7, t=6.5, d=6.0625)
 def test_millimetres_and_metres_give_the_same_verdicts_and_floors(seed, n, t, d) -> None:
     m = exact_rigid_motion(seed, n, translation=10**t, distance=10**d)
     mm = exact_rigid_motion(seed, n, translation=10**t, distance=10**d, scale_exponent=3)
@@ -202,7 +203,17 @@ def test_millimetres_and_metres_give_the_same_verdicts_and_floors(seed, n, t, d)
     bad_mm = _strain_along_pair(mm, 0, 1, 1e3 * threshold)
     a, b = analyze(m.points, bad_m), analyze(mm.points, bad_mm)
     assert not a.velocity.compatible and not b.velocity.compatible
-    assert [pc.agrees for pc in a.velocity.pairs] == [pc.agrees for pc in b.velocity.pairs]
+    # Same verdict for every pair, except a pair whose mismatch lies on its own threshold to
+    # within round-off (the strain on P1 strains every pair with P1: one may land there, e.g.
+    # seed 5326566, n 7: mismatch 1.5313e-8 in m, 1.5364e-8 in mm, floor 1.5320e-8): no
+    # precision decides that one, so it may go either way, and only it.
+    for pa, pb in zip(a.velocity.pairs, b.velocity.pairs, strict=True):
+        if pa.agrees != pb.agrees:
+            edge = max(pa.round_off_floor, a.velocity.tolerance)
+            assert abs(pa.mismatch - edge) <= edge / 4 and abs(pb.mismatch - edge) <= edge / 4, \
+                (pa, pb)
+    assert (0, 1) in {(pc.i, pc.j) for pc in a.velocity.mismatched_pairs}
+    assert (0, 1) in {(pc.i, pc.j) for pc in b.velocity.mismatched_pairs}
     # both are within floor/4 of the residual of the same exact data (one rounding each)
     assert abs(b.velocity.residual - a.velocity.residual) <= a.velocity.round_off_floor / 2
 
