@@ -26,9 +26,11 @@ from typing import Any
 import numpy as np
 import sympy
 
-from kinematics.errors import ExpressionError, InputError
-from kinematics.grammar import MAX_LENGTH, MAX_MAGNITUDE, parse_text
+from kinematics.errors import InputError
+from kinematics.grammar import MAX_MAGNITUDE, MAX_VECTOR_LENGTH
+from kinematics.grammar_exact import parse_text
 from kinematics.radicals import is_exact
+from kinematics.vector_fields import describe, parse_vector_with
 
 __all__ = [
     "MAX_VECTOR_LENGTH",
@@ -38,11 +40,6 @@ __all__ = [
     "parse_vector_text",
     "parse_vectors",
 ]
-
-MAX_VECTOR_LENGTH = 4 * MAX_LENGTH
-"""Longest accepted vector field, in characters: three components of at most
-:data:`~kinematics.grammar.MAX_LENGTH` each, with room for brackets, commas and spaces."""
-
 
 def parse_expression(text: str, where: str = "") -> sympy.Expr:
     """Parse an exact expression such as ``"(4-sqrt(3))/4"`` into a sympy number.
@@ -54,22 +51,8 @@ def parse_expression(text: str, where: str = "") -> sympy.Expr:
     magnitudes; :class:`~kinematics.errors.InputError` when ``text`` is not a string.
     """
     if not isinstance(text, str):
-        raise InputError(f"expected an expression string, got {_describe(text)}", where)
+        raise InputError(f"expected an expression string, got {describe(text)}", where)
     return parse_text(text, where)[0]
-
-
-def _describe(value: Any) -> str:
-    if value is True:
-        return "true"
-    if value is False:
-        return "false"
-    if value is None:
-        return "null"
-    if isinstance(value, (list, tuple)):
-        return "a list"
-    if isinstance(value, dict):
-        return "an object (a table)"
-    return f"a value of type {type(value).__name__}"
 
 
 def parse_value(value: Any, where: str = "") -> tuple[float, sympy.Expr | None]:
@@ -100,7 +83,7 @@ def parse_value(value: Any, where: str = "") -> tuple[float, sympy.Expr | None]:
         if abs(x) > MAX_MAGNITUDE:
             raise InputError("value too large (more than 1e100 in magnitude)", where)
         return x, None
-    raise InputError(f"expected a number or an expression string, got {_describe(value)}",
+    raise InputError(f"expected a number or an expression string, got {describe(value)}",
                      where)
 
 
@@ -133,7 +116,7 @@ def parse_row(row: Any, where: str) -> tuple[np.ndarray, tuple[sympy.Expr, ...] 
     if isinstance(row, np.ndarray):
         row = row.tolist()
     if not isinstance(row, (list, tuple)):
-        raise InputError(f"expected [x, y, z] (a list of 3 components), got {_describe(row)}",
+        raise InputError(f"expected [x, y, z] (a list of 3 components), got {describe(row)}",
                          where)
     if len(row) != 3:
         raise InputError(f"expected 3 components, got {len(row)}", where)
@@ -159,62 +142,7 @@ def parse_vector_text(text: str, where: str) -> tuple[np.ndarray, tuple[sympy.Ex
     the whole field is at fault: too long, not three components) and ``reason`` without the
     position (``"component 2: division by zero"``).
     """
-    if not isinstance(text, str):
-        raise InputError(f"expected a string of 3 components, got {_describe(text)}", where)
-    if len(text) > MAX_VECTOR_LENGTH:
-        raise ExpressionError(f"the entry is too long: {len(text)} characters (at most "
-                              f"{MAX_VECTOR_LENGTH})", text=text, position=None, where=where)
-    pieces = _split_components(text)
-    if len(pieces) != 3:
-        raise ExpressionError(f"expected 3 components separated by commas, got {len(pieces)}",
-                              text=text, position=None, where=where)
-    values = np.empty(3)
-    exprs: list[sympy.Expr] = []
-    for k, (offset, piece) in enumerate(pieces):
-        start = offset + len(piece) - len(piece.lstrip())
-        body = piece.strip()
-        if not body:
-            raise ExpressionError(f"component {k + 1} is empty", text=text, position=offset,
-                                  where=where)
-        try:
-            expr, values[k] = parse_text(body)
-        except ExpressionError as exc:
-            position = None if exc.position is None else start + exc.position
-            raise ExpressionError(f"component {k + 1}: {exc.reason}", text=text,
-                                  position=position, where=where) from None
-        exprs.append(expr)
-    return values, (tuple(exprs) if all(is_exact(e) for e in exprs) else None)
-
-
-def _split_components(text: str) -> list[tuple[int, str]]:
-    """Split ``text`` at top-level commas; each piece with its start offset in ``text``.
-
-    One pair of enclosing brackets, ``(…)`` or ``[…]``, around the whole vector is dropped,
-    but only if the opening bracket closes at the very end (``(1, 2), (3)`` keeps them).
-    """
-    start, end = 0, len(text)
-    stripped = text.strip()
-    if len(stripped) >= 2 and (stripped[0], stripped[-1]) in (("(", ")"), ("[", "]")):
-        lead = text.index(stripped[0])
-        last = len(text.rstrip()) - 1
-        depth = 0
-        for k in range(lead, last + 1):
-            depth += (text[k] in "([") - (text[k] in ")]")
-            if depth == 0:
-                break
-        if k == last:
-            start, end = lead + 1, last
-    pieces: list[tuple[int, str]] = []
-    depth = 0
-    piece_start = start
-    for k in range(start, end):
-        ch = text[k]
-        if ch in "([":
-            depth += 1
-        elif ch in ")]":
-            depth -= 1
-        elif ch == "," and depth == 0:
-            pieces.append((piece_start, text[piece_start:k]))
-            piece_start = k + 1
-    pieces.append((piece_start, text[piece_start:end]))
-    return pieces
+    parts = parse_vector_with(text, where, parse_text)
+    values = np.array([x for _, x in parts], dtype=float)
+    exprs = tuple(e for e, _ in parts)
+    return values, (exprs if all(is_exact(e) for e in exprs) else None)
