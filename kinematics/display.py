@@ -16,6 +16,7 @@ from typing import Any
 
 import sympy
 
+from kinematics.decimals import MINUS, format_float
 from kinematics.errors import InputError
 from kinematics.radicals import display_form, float_of, is_surd, split_common_factor
 
@@ -29,30 +30,7 @@ __all__ = [
     "vector_text",
 ]
 
-MINUS = "\u2212"
-"""The real minus sign, as the book prints it."""
-
 _UNIT_FRACTIONS = {2: "½", 3: "⅓", 4: "¼", 5: "⅕", 6: "⅙", 8: "⅛", 10: "⅒"}
-_SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
-
-
-def format_float(x: float, digits: int = 4) -> str:
-    """``x`` with ``digits`` significant digits: ``0.7071``, ``−0.5``, ``0``, ``1.235×10⁴``.
-
-    Uses the real minus sign (U+2212) and never prints a negative zero.
-    """
-    x = float(x)
-    if math.isnan(x):
-        return "nan"
-    if math.isinf(x):
-        return "∞" if x > 0 else MINUS + "∞"
-    if x == 0.0:
-        return "0"
-    s = f"{x:.{max(1, int(digits))}g}"
-    if "e" in s:
-        mantissa, exp = s.split("e")
-        s = f"{mantissa}×10{str(int(exp)).translate(_SUPERSCRIPTS)}"
-    return s.replace("-", MINUS)
 
 
 # ---------------------------------------------------------------------- layout tree

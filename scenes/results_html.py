@@ -2,9 +2,10 @@
 
 Everything here is a function of plain data — :class:`~scenes.state.Results`,
 :class:`~scenes.state.ExactForms`, a :class:`~scenes.presets.Preset` — returning a string, so
-it is tested without a browser. It does no kinematics: it shows what the
+it is tested without a browser. It does no kinematics and no algebra: it shows what the
 :class:`~kinematics.results.Analysis` (or the wrench analysis) says, and the exact forms when
-every input is exact, with MathML for the vectors. The panel puts the strings into
+every input is exact — MathML, text and decimals laid out by a worker process
+(:class:`~scenes.state.ExactValue`), pasted here as they are. The panel puts the strings into
 ``add_html`` blocks, which inject raw HTML into the page: every piece of text that comes from
 a preset file or from the user goes through :func:`html.escape` (see :func:`esc`).
 
@@ -17,17 +18,17 @@ from __future__ import annotations
 
 import html
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import Analysis, Compatibility, Note, NoteCode, TraceForm, WrenchAnalysis
-from kinematics.display import exact_text, format_float, mathml, mathml_vector, vector_text
+from kinematics.decimals import format_float
 
 if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
     from scenes.presets import Preset
-    from scenes.state import ExactForms, ExpressionError, FieldKey, Results, State
+    from scenes.state import ExactForms, ExactValue, ExpressionError, FieldKey, Results, State
 
 Block = tuple[str, str]
 """A named piece of the results HTML: (key, html)."""
@@ -134,12 +135,9 @@ def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
     return _math(f'<mrow><mo>[</mo><mtable>{body}</mtable><mo>]</mo></mrow>', plain)
 
 
-def exact_vector(exprs: Sequence[Any]) -> str:
-    return _math(mathml_vector(list(exprs)), vector_text(list(exprs)))
-
-
-def exact_scalar(expr: Any) -> str:
-    return _math(mathml(expr), exact_text(expr))
+def exact_math(value: ExactValue) -> str:
+    """An exact quantity as the worker laid it out, with its plain text as aria-label."""
+    return _math(value.mathml, value.text)
 
 
 def number(x: float, scale: float = 0.0) -> str:
@@ -217,7 +215,7 @@ class Magnitudes:
         self.force = per_length(self.moment)
 
 
-def _trace_cell(tf: TraceForm, value: np.ndarray | None, exact: Any, unit: str,
+def _trace_cell(tf: TraceForm, value: np.ndarray | None, exact: ExactValue | None, unit: str,
                 scale: float = 0.0) -> str:
     """The trace-form cell: its value, or why it has none (n ≠ 3, D singular)."""
     if not tf.applicable:
@@ -229,41 +227,35 @@ def _trace_cell(tf: TraceForm, value: np.ndarray | None, exact: Any, unit: str,
     return vector_html(value, exact, scale) + unit
 
 
-def _field(form: Mapping[str, Any] | None, name: str) -> Any:
+def _field(form: Mapping[str, ExactValue | None] | None, name: str) -> ExactValue | None:
     """One exact quantity of the screw axis or the wrench (None when there is none)."""
     return None if form is None else form.get(name)
 
 
-def vector_html(values: np.ndarray | None, exact: Sequence[Any] | None = None,
+def vector_html(values: np.ndarray | None, exact: ExactValue | None = None,
                 scale: float = 0.0) -> str:
-    """Exact MathML when available (with the floats as a note), else the floats."""
+    """Exact MathML when available (with the decimals as a note), else the floats."""
     if values is None:
         return "—"
-    if exact is not None:
-        try:
-            shown = exact_vector(exact)
-            approx = [float(e) for e in exact]  # the exact value's decimals, not round-off
-            plain = "(" + ", ".join(format_float(x) for x in _display_values(approx)) + ")"
-            if vector_text(list(exact)) == plain:
-                return shown  # integers: the decimals would say the same
-            return shown + f' <span class="approx">≈ {float_vector(approx)}</span>'
-        except Exception:  # noqa: BLE001 - display of an odd expression: fall back to floats
-            pass
-    return float_vector(values, scale)
+    if exact is None:
+        return float_vector(values, scale)
+    approx = list(exact.decimals)  # the exact value's decimals, not round-off
+    plain = "(" + ", ".join(format_float(x) for x in _display_values(approx)) + ")"
+    if exact.text == plain:
+        return exact_math(exact)  # integers: the decimals would say the same
+    return exact_math(exact) + f' <span class="approx">≈ {float_vector(approx)}</span>'
 
 
-def scalar_html(value: float | None, exact: Any = None, scale: float = 0.0) -> str:
+def scalar_html(value: float | None, exact: ExactValue | None = None,
+                scale: float = 0.0) -> str:
     if value is None:
         return "—"
-    if exact is not None:
-        try:
-            approx = float(exact)
-            if exact_text(exact) == format_float(approx):
-                return exact_scalar(exact)
-            return exact_scalar(exact) + f' <span class="approx">≈ {number(approx)}</span>'
-        except Exception:  # noqa: BLE001
-            pass
-    return number(value, scale)
+    if exact is None:
+        return number(value, scale)
+    approx = exact.decimals[0]
+    if exact.text == format_float(approx):
+        return exact_math(exact)
+    return exact_math(exact) + f' <span class="approx">≈ {number(approx)}</span>'
 
 
 def compatibility_html(comp: Compatibility | None, what: str, symbol: str) -> str:
@@ -374,13 +366,22 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
     out.append(("spherical", compatibility_html(a.spherical, "Fixed-point (spherical) motion",
                                                 "QᵀQ̇ + Q̇ᵀQ")))
     out.append(("notes", _notes_html([w for w in a.warnings if w.code not in flagged])))
-    out.append(("pending", _PENDING if exact_pending else ""))
+    out.append(("pending", _exact_note(exact, exact_pending)))
     out.append(("conditions", conditions_html(
         a.velocity, "PᵀṖ + ṖᵀP, scaled (every entry must vanish)")))
     return [block for block in out if block[1]]
 
 
 _PENDING = '<p class="pending">computing the exact forms…</p>'
+_GAVE_UP = ('<p class="pending">no exact forms: they took too long to compute '
+            "(the decimals above stand)</p>")
+
+
+def _exact_note(exact: ExactForms | None, pending: bool) -> str:
+    """"computing…" while the exact forms are on their way; a word when they were given up."""
+    if pending:
+        return _PENDING
+    return _GAVE_UP if exact is not None and exact.timed_out else ""
 
 
 def _notes_html(notes: Sequence[Note]) -> str:
@@ -447,7 +448,7 @@ def wrench_blocks(w: WrenchAnalysis, state: State, units: Units, exact: ExactFor
         ("moments", compatibility_html(w.compatibility, "Moments", "MᵀP + PᵀM")),
         ("wrench", f'<h4>Wrench{fit_badge}</h4><table class="results">{"".join(rows)}</table>'),
         ("notes", _notes_html(w.warnings)),
-        ("pending", _PENDING if exact_pending else ""),
+        ("pending", _exact_note(exact, exact_pending)),
     ]
     return [block for block in out if block[1]]
 

@@ -16,8 +16,11 @@ Every handler runs under the session's lock: viser runs plain ``def`` callbacks 
 pool, so two events of one tab may arrive on two threads at once. Sessions share nothing
 mutable; one student's drag never touches another tab's scene.
 
-Exact results (sympy) are computed off the lock (:mod:`scenes.exact_jobs`), only when every
-input is exact, on preset load and on typed edits — never per drag event.
+Exact results (sympy) are computed in worker processes (:mod:`scenes.exact_jobs`), only when
+every input is exact, on preset load and on typed edits — never per drag event. The one hook:
+:meth:`Session._schedule_exact` runs *before* the render of new data (cached forms — every
+preset's — show in that very render, else the panel says "computing…"), and
+:meth:`Session._deliver_exact` shows forms that arrive later if their key is still the data's.
 
 Seams for a per-session worker: the input handlers only turn an event into a new
 :class:`~scenes.state.State` (``State.with_entry``) and call :meth:`Session._recompute`;
@@ -39,12 +42,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from kinematics.errors import ExpressionError
-from kinematics.expressions import parse_vector_text
 from scenes import exact_jobs
 from scenes.bodies import build_body
 from scenes.panel import Panel, PanelCallbacks
 from scenes.state import (
     ExactForms,
+    ExactKey,
     FieldKey,
     Frame,
     Results,
@@ -53,6 +56,7 @@ from scenes.state import (
     compute,
     exact_key,
     format_vector,
+    read_entry,
     state_from_preset,
 )
 from scenes.view import View
@@ -100,7 +104,8 @@ class Session:
         self.errors: dict[FieldKey, ExpressionError] = {}
         self.timing = Timing()
         self._body_mesh: trimesh.Trimesh | None = None
-        self._exact_generation = 0
+        self._exact_key: ExactKey | None = None
+        """The key of the exact forms the data need (None: not every input is exact)."""
         self._drag_seq = 0
         self._seq_lock = threading.Lock()
         self._dragging: int | None = None
@@ -132,7 +137,7 @@ class Session:
                 self._body_mesh = None
             self.state = state_from_preset(preset)
             self.errors.clear()
-            self.exact = None
+            self._schedule_exact()
             self._dragging = None  # the old handles are gone, and their "end" events with them
             # A preset that gives accelerations is about them: show them from the start.
             self.show_accelerations = "accelerations" in self.state.vectors
@@ -145,7 +150,6 @@ class Session:
             self.results = compute(self.state, self._body_mesh)
             self.view.fit_to_results(self.results)
             self._render()
-            self._schedule_exact()
 
     def drag_modes(self) -> list[str]:
         """What the gizmos may move: the vector field(s) of the preset, or the points."""
@@ -185,7 +189,7 @@ class Session:
             if not 0 <= index < self.state.n:
                 return False
             try:
-                values, exact = parse_vector_text(text, f"{kind}[{index}]")
+                entry = read_entry(text, f"{kind}[{index}]")  # floats and key, no sympy
             except ExpressionError as exc:
                 self.errors[(kind, index)] = exc
                 with self.client.atomic():
@@ -193,9 +197,9 @@ class Session:
                 self.client.flush()
                 return False
             self.errors.pop((kind, index), None)
-            self.state = self.state.with_entry((kind, index), VectorEntry(text, values, exact))
+            self.state = self.state.with_entry((kind, index), entry)
+            self._schedule_exact()  # before the render: never the previous edit's forms
             self._recompute()
-            self._schedule_exact()
             return True
 
     def on_gizmo(self, index: int, position: np.ndarray, phase: str) -> None:
@@ -229,9 +233,8 @@ class Session:
                 self.state = self.state.with_entry(
                     (kind, index), VectorEntry(format_vector(new_values), new_values, None))
                 self.errors.pop((kind, index), None)
-                self.exact = None
-                self.exact_pending = False
-                self._exact_generation += 1  # a pending exact result is for the old data
+                if self._exact_key is not None:  # the first drag event only
+                    self._schedule_exact()
             self._recompute()
             self.timing.samples.append(time.perf_counter() - t0)
 
@@ -239,7 +242,8 @@ class Session:
         """Free the session (client disconnected)."""
         with self.lock:
             self.closed = True
-            self._exact_generation += 1
+            self._exact_key = None
+        exact_jobs.cancel(self)
 
     # ---- update cycle ------------------------------------------------------------------
 
@@ -262,30 +266,28 @@ class Session:
         self.client.flush()
 
     def _schedule_exact(self) -> None:
-        """Start the exact computation if every input is exact; the panel shows it when done."""
+        """Ask for the exact forms of the current data, if every input is exact: from the
+        pool's cache at once, else :meth:`_deliver_exact` shows them when they come (the
+        panel says "computing the exact forms…" meanwhile). Call it *before* rendering new
+        data: the render then never shows the forms of older data."""
         assert self.state is not None
-        self._exact_generation += 1
-        generation = self._exact_generation
-        self.exact = None
-        if exact_key(self.state) is None:
-            if self.exact_pending:
-                self.exact_pending = False
-                self._render()
+        key = exact_key(self.state)
+        self._exact_key = key
+        if key is None:
+            exact_jobs.cancel(self)
+            self.exact, self.exact_pending = None, False
             return
-        self.exact_pending = True
+        forms = exact_jobs.request(key, self._deliver_exact, owner=self)
+        self.exact, self.exact_pending = forms, forms is None
 
-        def wanted() -> bool:
-            return generation == self._exact_generation and not self.closed
-
-        def deliver(result: ExactForms | None) -> None:
-            with self.lock:
-                if not wanted():
-                    return
-                self.exact = result
-                self.exact_pending = False
-                self._render()
-
-        exact_jobs.submit(self.state, wanted, deliver)
+    def _deliver_exact(self, forms: ExactForms) -> None:
+        """Exact forms from the pool (its delivery thread): ω and ω̇ first, then the rest.
+        Forms for data that have changed since are dropped."""
+        with self.lock:
+            if self.closed or forms.key != self._exact_key:
+                return
+            self.exact, self.exact_pending = forms, not forms.complete
+            self._render()
 
     def wait_exact(self, timeout: float = 10.0) -> bool:
         """Block until the pending exact computation finished (for tests)."""

@@ -2,36 +2,34 @@
 
 The data types every part of a session shares (no viser here, nothing of the scene or the
 panel): :class:`State` (the problem: points, velocities, accelerations or moments, each with
-the text of its field and its exact form), :class:`Results` (what :func:`compute` made of a
-state), :class:`ExactForms` (what :func:`compute_exact` made of it with sympy), and
-:class:`Frame` (everything one render shows). :mod:`scenes.session` builds them,
-:mod:`scenes.view` and :mod:`scenes.panel` read them; this module imports neither.
+the text of its field and the canonical text of its exact form), :class:`Results` (what
+:func:`compute` made of a state), :class:`ExactForms` (what a worker process made of
+:func:`exact_key` with sympy: strings, see :mod:`scenes.exact_worker`), and :class:`Frame`
+(everything one render shows). :mod:`scenes.session` builds them, :mod:`scenes.view` and
+:mod:`scenes.panel` read them; this module imports neither, nor sympy.
 """
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
-from kinematics.display import format_float
+from kinematics.decimals import format_float
 from kinematics.errors import ExpressionError, KinematicsError
-from kinematics.expressions import parse_vector_text
+from kinematics.grammar_float import read_vector_text
 
 if TYPE_CHECKING:
     import trimesh
 
     from scenes.presets import Preset
 
-__all__ = ["KINDS", "ExactForms", "FieldKey", "Frame", "Results", "State",
-           "VectorEntry", "compute", "compute_exact", "exact_key", "format_vector",
+__all__ = ["KINDS", "ExactForms", "ExactKey", "ExactValue", "FieldKey", "Frame", "Results",
+           "State", "VectorEntry", "compute", "exact_key", "format_vector", "read_entry",
            "state_from_preset"]
-
-log = logging.getLogger(__name__)
 
 KINDS = ("points", "velocities", "accelerations", "moments")
 """The vector fields a preset may carry, one vector per point."""
@@ -48,13 +46,27 @@ def format_vector(values: np.ndarray) -> str:
 # ----------------------------------------------------------------------------- state
 
 
+ExactText = tuple[str, str, str]
+"""A vector's exact form: the canonical texts of its components
+(:attr:`kinematics.grammar.Parser.canonical`), e.g. ``("sqrt(2)/3", "0", "-1")``."""
+
+
 @dataclass
 class VectorEntry:
-    """One vector of the data: the text in its field, its floats, its exact form if any."""
+    """One vector of the data: the text in its field, its floats, its exact form if any (the
+    canonical texts of its components; None after a drag)."""
 
     text: str
     values: np.ndarray
-    exact: tuple[Any, ...] | None
+    exact: ExactText | None
+
+
+def read_entry(text: str, where: str) -> VectorEntry:
+    """A typed vector field as an entry: its floats and its exact form, read without sympy
+    (:func:`kinematics.grammar_float.read_vector_text`). Raises
+    :class:`~kinematics.errors.ExpressionError` on refused text."""
+    values, exact = read_vector_text(text, where)
+    return VectorEntry(text, values, exact)
 
 
 @dataclass
@@ -81,7 +93,7 @@ class State:
         """The points (every state has them), n×3."""
         return np.array([e.values for e in self.vectors["points"]], dtype=float)
 
-    def exact(self, kind: str) -> list[tuple[Any, ...]] | None:
+    def exact(self, kind: str) -> list[ExactText] | None:
         """The exact vectors of ``kind``, or None if any of them is not exact (or absent)."""
         entries = self.vectors.get(kind)
         if entries is None:
@@ -125,14 +137,15 @@ def _preset_vectors(preset: Preset, kind: str) -> list[VectorEntry] | None:
             text = w if isinstance(w, str) else ", ".join(str(x).strip() for x in w)
         if text is None:
             text = format_vector(row)
+        exact: ExactText | None = None
         try:
-            parsed, exact = parse_vector_text(text, f"{kind}[{i}]")
+            parsed, exact = read_vector_text(text, f"{kind}[{i}]")
             # The preset file is the authority on the values; keep its floats.
             if not np.allclose(parsed, row, rtol=1e-9, atol=1e-12):
                 exact = None
-                text = format_vector(row)
         except ExpressionError:
             exact = None
+        if exact is None:
             text = format_vector(row)
         entries.append(VectorEntry(text, row.copy(), exact))
     return entries
@@ -194,75 +207,60 @@ def compute(state: State, body: trimesh.Trimesh | None) -> Results:
 
 # ----------------------------------------------------------------------------- exact forms
 
+ExactKey = tuple[str, tuple[tuple[str, tuple[ExactText, ...]], ...]]
+"""The exact inputs of a state: ``("motion", (("points", rows), ("velocities", rows), …))``
+or ``("wrench", (("points", rows), ("moments", rows)))``, rows of canonical texts. Equal
+data give equal keys whatever their spacing or spelling; a worker rebuilds the exact
+inputs from the key alone."""
+
+
+@dataclass(frozen=True)
+class ExactValue:
+    """One exact quantity as the panel shows it, laid out by a worker process."""
+
+    mathml: str
+    """Presentation MathML fragment (without ``<math>``): ``<mrow>…</mrow>``."""
+    text: str
+    """The same in plain text, for the aria-label: ``"½(−1, √2, 0)"``, ``"√2/2"``."""
+    decimals: tuple[float, ...]
+    """The exact value's floats (3 for a vector, 1 for a scalar)."""
+
 
 @dataclass(frozen=True)
 class ExactForms:
-    """Exact (sympy) results of a state whose every input is exact; ``None`` where there is
-    no exact form (collinear points, ω = 0, a timeout in :mod:`kinematics.symbolic`)."""
+    """Exact results of the inputs ``key`` (every input exact); ``None`` where there is no
+    exact form (collinear points, ω = 0, a budget of :mod:`kinematics.symbolic` or the pool's
+    time limit ran out, a value the layout could not show)."""
 
-    omega: tuple[Any, ...] | None = None
-    omega_dot: tuple[Any, ...] | None = None
-    screw: Mapping[str, Any] | None = None
-    """``point``, ``direction``, ``pitch``, ``min_speed``, ``axis_velocity`` (vectors as tuples)."""
-    wrench: Mapping[str, Any] | None = None
+    key: ExactKey
+    omega: ExactValue | None = None
+    omega_dot: ExactValue | None = None
+    screw: Mapping[str, ExactValue | None] | None = None
+    """``point``, ``direction``, ``pitch``, ``min_speed``, ``axis_velocity``."""
+    wrench: Mapping[str, ExactValue | None] | None = None
     """``force``, ``line_point``, ``line_direction``, ``min_moment``, ``pitch``."""
+    complete: bool = True
+    """False for the first delivery of a job: ω and ω̇ (the screw axis follows)."""
+    timed_out: bool = False
+    """Abandoned after the pool's time limit: only the decimals can be shown."""
 
 
 def _exact_kinds(state: State) -> tuple[str, ...]:
     return ("points", "moments") if state.wrench else ("points", "velocities", "accelerations")
 
 
-def exact_key(state: State) -> tuple[Any, ...] | None:
-    """The exact inputs of ``state`` as a hashable key (for a cache shared by all sessions),
+def exact_key(state: State) -> ExactKey | None:
+    """The exact inputs of ``state`` as a hashable key (for the cache shared by all sessions),
     or None when an input is inexact: then there is nothing exact to compute."""
-    parts: list[Any] = [state.wrench]
+    parts: list[tuple[str, tuple[ExactText, ...]]] = []
     for kind in _exact_kinds(state):
         if kind not in state.vectors:
-            parts.append(None)
             continue
-        ex = state.exact(kind)
-        if ex is None:
+        rows = state.exact(kind)
+        if rows is None:
             return None
-        parts.append(tuple(tuple(str(c) for c in v) for v in ex))
-    return tuple(parts)
-
-
-def _plain(form: Mapping[str, Any] | None) -> Mapping[str, Any] | None:
-    """sympy matrices in a dict of exact results → tuples of their entries."""
-    if form is None:
-        return None
-    return {k: (tuple(x) if hasattr(x, "shape") else x) for k, x in form.items()}
-
-
-def _vector(m: Any) -> tuple[Any, ...] | None:
-    return None if m is None else tuple(m)
-
-
-def compute_exact(state: State) -> ExactForms | None:
-    """Exact ω, ω̇ and screw axis (or the wrench) of ``state``; None if an input is inexact.
-
-    Calls :mod:`kinematics.symbolic` (slow: up to its time budget per quantity). A failure
-    there is logged and gives empty :class:`ExactForms` (the floats stay on screen).
-    """
-    if exact_key(state) is None:
-        return None
-    from kinematics import symbolic
-
-    p = state.exact("points")
-    try:
-        if state.wrench:
-            return ExactForms(wrench=_plain(symbolic.exact_wrench(p, state.exact("moments"))))
-        v = state.exact("velocities")
-        omega = symbolic.exact_omega(p, v)
-        if omega is None:
-            return ExactForms()
-        screw = _plain(symbolic.exact_screw(p, v, omega))
-        a = state.exact("accelerations")
-        omega_dot = symbolic.exact_omega_dot(p, v, a, omega) if a is not None else None
-        return ExactForms(_vector(omega), _vector(omega_dot), screw)
-    except Exception:  # noqa: BLE001 - sympy may raise anything; floats remain correct
-        log.exception("exact computation failed for preset %s", state.preset_id)
-        return ExactForms()
+        parts.append((kind, tuple(rows)))
+    return ("wrench" if state.wrench else "motion", tuple(parts))
 
 
 # ----------------------------------------------------------------------------- one render
@@ -275,6 +273,8 @@ class Frame:
 
     results: Results
     exact: ExactForms | None = None
+    """Shown only when they are the exact forms of this frame's state (a result that
+    arrives for older data is dropped here, whoever built the frame)."""
     exact_pending: bool = False
     """Exact forms are being computed for these data (the panel says so)."""
     errors: Mapping[FieldKey, ExpressionError] = field(default_factory=dict)
@@ -283,6 +283,10 @@ class Frame:
     show_accelerations: bool = False
     dragging: int | None = None
     """The handle the student holds: the browser owns its pose, the view leaves it alone."""
+
+    def __post_init__(self) -> None:
+        if self.exact is not None and self.exact.key != exact_key(self.results.state):
+            object.__setattr__(self, "exact", None)
 
     @property
     def state(self) -> State:

@@ -5,9 +5,12 @@ escaping of every text that comes from a preset file or from the user.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from kinematics.errors import ExpressionError
 from scenes.presets import load_presets
@@ -18,23 +21,33 @@ from scenes.results_html import (
     results_blocks,
     results_html,
 )
+from scenes.exact_worker import compute_forms
 from scenes.state import (
+    ExactForms,
     Results,
     State,
     VectorEntry,
     compute,
-    compute_exact,
+    exact_key,
+    read_entry,
     state_from_preset,
 )
 
 PRESETS = load_presets()
+SNAPSHOT = Path(__file__).parent / "data" / "results_html_2d98045.json"
+
+
+def forms_of(state: State) -> ExactForms:
+    key = exact_key(state)
+    assert key is not None
+    return compute_forms(key)
 
 
 def rendered(preset_id: str, *, exact: bool = False, pending: bool = False
              ) -> tuple[list[tuple[str, str]], str]:
     state = state_from_preset(PRESETS[preset_id])
     results = compute(state, None)
-    forms = compute_exact(state) if exact else None
+    forms = forms_of(state) if exact else None
     units = Units(PRESETS[preset_id])
     return results_blocks(results, units, forms, pending), results_html(results, units, forms,
                                                                          pending)
@@ -87,6 +100,37 @@ def test_exact_forms_and_the_pending_note() -> None:
     assert "pending" not in dict(blocks)
     pending, _ = rendered("example-8.3.1", pending=True)
     assert dict(pending)["pending"] == '<p class="pending">computing the exact forms…</p>'
+
+
+def _snapshot_cases() -> list[str]:
+    return sorted(json.loads(SNAPSHOT.read_text(encoding="utf-8"))["html"])
+
+
+@pytest.mark.parametrize("case", _snapshot_cases())
+def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(case: str) -> None:
+    """The HTML of every preset, and of typed edits with radicals and π, with the exact
+    forms laid out by the worker function and pasted as strings, is the HTML main rendered
+    with sympy in the serving process (2d98045; tests/data/results_html_2d98045.json)."""
+    expected = json.loads(SNAPSHOT.read_text(encoding="utf-8"))["html"][case]
+    preset_id, _, edit = case.partition(" ")
+    state = state_from_preset(PRESETS[preset_id])
+    if edit:
+        field, _, text = edit.partition(" = ")
+        kind, index = field.rstrip("]").split("[")
+        state = state.with_entry((kind, int(index)), read_entry(text, field))
+    html = results_html(compute(state, None), Units(PRESETS[preset_id]), forms_of(state))
+    assert html == expected
+
+
+def test_a_timed_out_exact_form_leaves_the_decimals_and_says_so() -> None:
+    state = state_from_preset(PRESETS["example-8.3.1"])
+    key = exact_key(state)
+    assert key is not None
+    floats, _ = rendered("example-8.3.1")
+    blocks = dict(results_blocks(compute(state, None), Units(PRESETS["example-8.3.1"]),
+                                 ExactForms(key, timed_out=True)))
+    assert blocks.pop("pending").startswith('<p class="pending">no exact forms: they took too')
+    assert blocks == dict(floats)
 
 
 def test_a_refused_state_renders_the_core_s_message() -> None:

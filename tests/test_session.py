@@ -129,7 +129,7 @@ def test_preset_loads_with_results(server: viser.ViserServer) -> None:
         assert np.allclose(a.omega, [1, -1, 1])
         assert s.wait_exact()
         assert s.exact is not None and s.exact.omega is not None
-        assert [int(x) for x in s.exact.omega] == [1, -1, 1]
+        assert s.exact.omega.text == "(1, −1, 1)" and s.exact.omega.decimals == (1, -1, 1)
         html = s.panel.results.content
         assert 'aria-label="(1, −1, 1)"' in html
         assert "Velocities compatible" in html

@@ -5,9 +5,10 @@ calls into the kinematics core and the exact forms, without viser.
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
+import pytest
 
-from kinematics.expressions import parse_vector_text
+from kinematics.errors import ExpressionError
+from scenes.exact_worker import compute_forms
 from scenes.presets import load_presets
 from scenes.state import (
     ExactForms,
@@ -15,8 +16,8 @@ from scenes.state import (
     Results,
     VectorEntry,
     compute,
-    compute_exact,
     exact_key,
+    read_entry,
     state_from_preset,
 )
 
@@ -27,7 +28,7 @@ def test_state_from_preset_keeps_the_text_and_the_exact_values() -> None:
     state = state_from_preset(PRESETS["example-8.3.1"])
     p1 = state.vectors["points"][0]
     assert p1.text == "1/2, -sqrt(3)/6, 0"
-    assert p1.exact is not None and sp.simplify(p1.exact[1] + sp.sqrt(3) / 6) == 0
+    assert p1.exact == ("1/2", "-sqrt(3)/6", "0")  # the canonical texts: the exact form's key
     assert np.allclose(p1.values, [0.5, -np.sqrt(3) / 6, 0.0])
     assert state.labels == ["P1", "P2", "P3"] and state.n == 3
     assert set(state.vectors) == {"points", "velocities", "accelerations"}
@@ -37,8 +38,7 @@ def test_state_from_preset_keeps_the_text_and_the_exact_values() -> None:
 def test_with_entry_leaves_the_old_state_alone() -> None:
     state = state_from_preset(PRESETS["example-8.2.1c"])
     before = state.array("velocities")
-    values, exact = parse_vector_text("0, 0, 1", "v")
-    new = state.with_entry(("velocities", 1), VectorEntry("0, 0, 1", values, exact))
+    new = state.with_entry(("velocities", 1), read_entry("0, 0, 1", "v"))
     assert np.array_equal(state.array("velocities"), before)  # a render may still read it
     assert np.array_equal(new.vectors["velocities"][1].values, [0, 0, 1])
     assert new.vectors["velocities"][0].values is not state.vectors["velocities"][0].values
@@ -61,31 +61,60 @@ def test_compute_returns_typed_results_or_the_core_s_message() -> None:
     assert refused.error is not None and "3 points" in refused.error
 
 
+def test_read_entry_gives_the_floats_and_refuses_bad_text_by_position() -> None:
+    entry = read_entry("sqrt(2)/3, 0, −1", "velocities[0]")
+    assert np.allclose(entry.values, [np.sqrt(2) / 3, 0, -1], rtol=1e-15)
+    assert entry.exact == ("sqrt(2)/3", "0", "-1") and entry.text == "sqrt(2)/3, 0, −1"
+    with pytest.raises(ExpressionError) as info:
+        read_entry("1, 2sqrt(3), 0", "velocities[0]")
+    assert info.value.position == 4 and "implicit multiplication" in info.value.reason
+
+
 def test_exact_key_needs_every_input_exact_and_names_equal_data_equally() -> None:
     a = state_from_preset(PRESETS["example-8.2.1c"])
     b = state_from_preset(PRESETS["example-8.2.1c"])
     assert exact_key(a) is not None and exact_key(a) == exact_key(b)
     drifted = a.with_entry(("velocities", 0), VectorEntry("1.5, 1, 0", np.array([1.5, 1, 0]),
                                                           None))
-    assert exact_key(drifted) is None and compute_exact(drifted) is None
-    other = a.with_entry(("velocities", 0),
-                         VectorEntry("1, 1, 1", *parse_vector_text("1, 1, 1", "v")))
+    assert exact_key(drifted) is None
+    other = a.with_entry(("velocities", 0), read_entry("1, 1, 1", "v"))
     assert exact_key(other) not in (None, exact_key(a))
+    # Spacing, brackets and the minus sign do not change the key.
+    spelled = a.with_entry(("velocities", 2), read_entry("[ −1 ,0, 1 ]", "v"))
+    assert a.vectors["velocities"][2].text == "-1, 0, 1" and exact_key(spelled) == exact_key(a)
 
 
-def test_compute_exact_gives_the_book_s_exact_answers() -> None:
-    forms = compute_exact(state_from_preset(PRESETS["example-8.3.1"]))
-    assert isinstance(forms, ExactForms) and forms.omega is not None
+def test_the_worker_function_gives_the_book_s_exact_answers_as_text() -> None:
+    key = exact_key(state_from_preset(PRESETS["example-8.3.1"]))
+    assert key is not None
+    forms = compute_forms(key)
+    assert isinstance(forms, ExactForms) and forms.key == key and not forms.timed_out
     # Example 8.3.1: ω = ½(−1, √2, 0), ω̇ = (0, 0, 1).
-    assert [sp.simplify(x - y) for x, y in zip(forms.omega, (-sp.Rational(1, 2),
-                                                             sp.sqrt(2) / 2, 0))] == [0, 0, 0]
-    assert forms.omega_dot is not None and list(forms.omega_dot) == [0, 0, 1]
+    assert forms.omega is not None and forms.omega.text == "½(−1, √2, 0)"
+    assert forms.omega.decimals == pytest.approx((-0.5, np.sqrt(2) / 2, 0), abs=1e-15)
+    assert forms.omega.mathml.startswith("<mrow>") and "<msqrt><mn>2</mn></msqrt>" in \
+        forms.omega.mathml
+    assert forms.omega_dot is not None and forms.omega_dot.text == "(0, 0, 1)"
     assert forms.screw is not None and set(forms.screw) >= {"point", "direction", "pitch"}
-    wrench = compute_exact(state_from_preset(PRESETS["exercise-8.11"]))
-    assert wrench is not None and wrench.wrench is not None and wrench.omega is None
-    force = wrench.wrench["force"]
-    assert [sp.simplify(x - y) for x, y in zip(force, (0, sp.sqrt(3) / 3, sp.sqrt(6) / 3))] \
-        == [0, 0, 0]
+    pitch = forms.screw["pitch"]
+    assert pitch is not None and pitch.text == "0" and pitch.decimals == (0.0,)  # a rotation
+    wrench_key = exact_key(state_from_preset(PRESETS["exercise-8.11"]))
+    assert wrench_key is not None and wrench_key[0] == "wrench"
+    wrench = compute_forms(wrench_key)
+    assert wrench.wrench is not None and wrench.omega is None
+    force = wrench.wrench["force"]  # Exercise 8.11 (b): f = (0, √3/3, √6/3)
+    assert force is not None and force.text == "⅓(0, √3, √6)"
+    assert force.decimals == pytest.approx((0, np.sqrt(3) / 3, np.sqrt(6) / 3), abs=1e-15)
+
+
+def test_a_frame_never_shows_the_exact_forms_of_other_data() -> None:
+    state = state_from_preset(PRESETS["example-8.2.1c"])
+    key = exact_key(state)
+    assert key is not None
+    forms = compute_forms(key)
+    assert Frame(compute(state, None), forms).exact is forms
+    edited = state.with_entry(("velocities", 1), read_entry("0, 0, 1", "v"))
+    assert Frame(compute(edited, None), forms).exact is None  # the previous edit's ω: dropped
 
 
 def test_frame_is_plain_data_of_one_render() -> None:

@@ -1,0 +1,153 @@
+"""The exact results of one key, in a worker process: sympy, then strings.
+
+:func:`compute_forms` is what a worker of :mod:`scenes.exact_jobs` runs: it rebuilds the exact
+inputs from the key (:func:`scenes.state.exact_key`: the canonical texts, read with the exact
+parser), computes ω, ω̇ and the screw axis (or the wrench) with :mod:`kinematics.symbolic`,
+and lays every quantity out with :mod:`kinematics.display` — MathML, plain text, decimals
+(:class:`~scenes.state.ExactValue`) — so that the serving process only pastes strings. This is
+the only module of ``scenes`` that imports sympy, and only worker processes (and tests) import
+it.
+
+In a worker each step has a time budget, enforced with ``SIGALRM`` (a worker is a
+single-threaded process of its own, so the alarm really interrupts sympy, unlike the checks
+between steps of :mod:`kinematics.symbolic`): a quantity over budget keeps its decimals and
+the others still come. ω and ω̇ are sent first (``partial``); the screw axis follows.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import threading
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import replace
+from typing import Any, TypeVar
+
+import sympy
+
+from kinematics import symbolic
+from kinematics.display import exact_text, mathml, mathml_vector, vector_text
+from kinematics.errors import ExpressionError
+from kinematics.expressions import parse_expression
+from scenes.state import ExactForms, ExactKey, ExactValue
+
+__all__ = ["STEP_BUDGET", "compute_forms", "scalar_value", "vector_value"]
+
+log = logging.getLogger(__name__)
+
+STEP_BUDGET = 1.0
+"""Seconds one step (one quantity computed, or laid out) may take in a worker."""
+
+T = TypeVar("T")
+
+
+class _OverBudget(BaseException):
+    """A step ran out of time (a BaseException: sympy's own ``except Exception`` must not
+    swallow it)."""
+
+
+@contextmanager
+def _alarm(seconds: float) -> Iterator[None]:
+    def on_alarm(signum: int, frame: object) -> None:
+        raise _OverBudget
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _within(budget: float | None, step: Callable[..., T], *args: Any) -> T | None:
+    """``step(*args)``, or None when it takes longer than ``budget`` seconds (no budget
+    outside the main thread of a process, or when ``budget`` is None)."""
+    if budget is None or threading.current_thread() is not threading.main_thread():
+        return step(*args)
+    try:
+        with _alarm(budget):
+            return step(*args)
+    except _OverBudget:
+        log.info("exact step %s over its %.1f s budget", getattr(step, "__name__", step),
+                 budget)
+        return None
+
+
+def vector_value(exprs: Sequence[Any]) -> ExactValue | None:
+    """An exact vector laid out for the panel, or None when the layout fails (the panel then
+    shows the floats, as it always did)."""
+    try:
+        values = list(exprs)
+        return ExactValue(mathml_vector(values), vector_text(values),
+                          tuple(float(e) for e in values))
+    except Exception:  # noqa: BLE001 - an odd expression: the floats stay on screen
+        return None
+
+
+def scalar_value(expr: Any) -> ExactValue | None:
+    """An exact number laid out for the panel, or None when the layout fails."""
+    try:
+        return ExactValue(mathml(expr), exact_text(expr), (float(expr),))
+    except Exception:  # noqa: BLE001
+        return None
+
+
+def _layout(x: Any, budget: float | None) -> ExactValue | None:
+    """A sympy matrix (a vector) or number laid out within ``budget``; None for None."""
+    if x is None:
+        return None
+    if isinstance(x, sympy.MatrixBase):
+        return _within(budget, vector_value, tuple(x))
+    return _within(budget, scalar_value, x)
+
+
+def _laid_out(form: Mapping[str, Any] | None, budget: float | None
+              ) -> dict[str, ExactValue | None] | None:
+    """The quantities of a screw axis or a wrench, laid out one by one."""
+    if form is None:
+        return None
+    return {name: _layout(x, budget) for name, x in form.items()}
+
+
+def _inputs(key: ExactKey) -> dict[str, list[list[sympy.Expr]]]:
+    """The exact rows of every input of ``key`` (its texts read by the exact parser)."""
+    return {kind: [[parse_expression(text, f"{kind}[{i}]") for text in row]
+                   for i, row in enumerate(rows)] for kind, rows in key[1]}
+
+
+def compute_forms(key: ExactKey, budget: float | None = None,
+                  partial: Callable[[ExactForms], None] | None = None) -> ExactForms:
+    """Exact ω, ω̇ and screw axis (or the wrench) of the inputs ``key``, laid out.
+
+    ``budget``: seconds per step (see :data:`STEP_BUDGET`; None: no limit, as in the tests'
+    own process). ``partial`` receives ω and ω̇ (``complete=False``) before the screw axis is
+    computed. A failure gives empty :class:`ExactForms` (the floats stay on screen) and is
+    logged.
+    """
+    try:
+        data = _inputs(key)
+        p = data["points"]
+        if key[0] == "wrench":
+            wrench = _within(budget, symbolic.exact_wrench, p, data["moments"])
+            return ExactForms(key, wrench=_laid_out(wrench, budget))
+        v = data.get("velocities")
+        omega = None if v is None else _within(budget, symbolic.exact_omega, p, v)
+        if omega is None:
+            return ExactForms(key)
+        a = data.get("accelerations")
+        omega_dot = None if a is None else _within(budget, symbolic.exact_omega_dot, p, v, a,
+                                                   omega)
+        first = ExactForms(key, _layout(omega, budget), _layout(omega_dot, budget),
+                           complete=False)
+        if partial is not None:
+            partial(first)
+        screw = _within(budget, symbolic.exact_screw, p, v, omega)
+        return replace(first, screw=_laid_out(screw, budget), complete=True)
+    except ExpressionError:
+        log.exception("exact input refused by the exact parser: %r", key)
+        return ExactForms(key)
+    except Exception:  # noqa: BLE001 - sympy may raise anything; floats remain correct
+        log.exception("exact computation failed for %r", key)
+        return ExactForms(key)
