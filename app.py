@@ -95,7 +95,9 @@ def main(argv: list[str] | None = None) -> int:
 
     import viser
 
+    from scenes import exact_jobs
     from scenes.session import Session
+    from scenes.state import exact_key, state_from_preset
 
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
@@ -111,6 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"port {args.port} on {args.host} is already in use "
                      "(choose another with --port)")
     server.gui.set_panel_label("Chapter 8 — rigid-body kinematics")
+    # Exact forms run in worker processes, started in the background; every preset's are
+    # computed ahead at low priority, so a tab opening on one gets them in its first render.
+    exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in presets.values())
 
     sessions: dict[int, Session] = {}
     sessions_lock = threading.Lock()
@@ -142,6 +147,13 @@ def main(argv: list[str] | None = None) -> int:
             pass
     except KeyboardInterrupt:
         pass
+    # A quiet stop: the sessions first (callbacks still queued in viser's pool then return at
+    # once), the exact-forms pool next (queued jobs dropped, workers terminated), viser last.
+    with sessions_lock:
+        open_sessions = list(sessions.values())
+    for session in open_sessions:
+        session.close()
+    exact_jobs.shutdown()
     server.stop()
     return 0
 

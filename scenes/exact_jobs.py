@@ -20,7 +20,7 @@ cache, or later through its ``deliver`` callback, as strings laid out by a worke
   terminated, requests after that are ignored.
 
 Workers are ``forkserver`` processes (the server has threads: no plain ``fork``), started in
-the background so the app starts at once, at low CPU priority, ignoring Ctrl+C (the server
+the background so the app starts at once, at low CPU priority (nice 10), ignoring Ctrl+C (the server
 stops them). Deliveries run on one thread of their own, never under the pool's lock.
 
 Environment: ``K8_EXACT_WORKERS`` (number of workers, default: cores − 1, at least 1),
@@ -62,7 +62,7 @@ CACHE_SIZE = 2048
 """Exact results kept (distinct keys)."""
 WORK = "scenes.exact_worker:compute_forms"
 """What a worker runs on a key (``module:function``, imported in the worker only)."""
-NICE = 5
+NICE = 10
 """Workers' CPU priority below the server's (the server's latency matters more)."""
 
 Deliver = Callable[[ExactForms], None]
@@ -90,8 +90,11 @@ def _worker_main(conn: Connection, work: str, budget: float | None, nice: int) -
         os.nice(nice)
     except OSError:
         pass
-    module, _, name = work.partition(":")
-    fn = getattr(importlib.import_module(module), name)
+    module_name, _, name = work.partition(":")
+    module = importlib.import_module(module_name)
+    fn = getattr(module, name)
+    if budget is None:
+        budget = getattr(module, "STEP_BUDGET", None)
     conn.send(("ready", None, None))
     while True:
         try:
@@ -150,11 +153,12 @@ class ExactPool:
     """Worker processes, a cache and a queue of exact jobs (see the module docstring).
 
     ``work``: ``"module:function"`` called in the workers as ``function(key, budget,
-    partial)``; ``step_budget``: its per-step budget in seconds (None: none).
+    partial)``; ``step_budget``: its per-step budget in CPU seconds (None: the module's
+    ``STEP_BUDGET``, :data:`scenes.exact_worker.STEP_BUDGET` by default).
     """
 
     def __init__(self, workers: int | None = None, *, time_limit: float | None = None,
-                 work: str = WORK, step_budget: float | None = 1.0,
+                 work: str = WORK, step_budget: float | None = None,
                  cache_size: int = CACHE_SIZE, context: str = "forkserver") -> None:
         self.workers_wanted = default_workers() if workers is None else max(1, int(workers))
         env_limit = os.environ.get("K8_EXACT_TIME_LIMIT", "").strip()

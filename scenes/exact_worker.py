@@ -8,10 +8,11 @@ and lays every quantity out with :mod:`kinematics.display` — MathML, plain tex
 the only module of ``scenes`` that imports sympy, and only worker processes (and tests) import
 it.
 
-In a worker each step has a time budget, enforced with ``SIGALRM`` (a worker is a
-single-threaded process of its own, so the alarm really interrupts sympy, unlike the checks
-between steps of :mod:`kinematics.symbolic`): a quantity over budget keeps its decimals and
-the others still come. ω and ω̇ are sent first (``partial``); the screw axis follows.
+In a worker each step has a budget of CPU time, enforced with ``SIGPROF`` (a worker is a
+single-threaded process of its own, so the signal really interrupts sympy, unlike the checks
+between steps of :mod:`kinematics.symbolic`; CPU time, not wall time, so that a loaded machine
+shows the same forms): a quantity over budget keeps its decimals and the others still come.
+ω and ω̇ are sent first (``partial``); the screw axis follows.
 """
 
 from __future__ import annotations
@@ -36,8 +37,14 @@ __all__ = ["STEP_BUDGET", "compute_forms", "scalar_value", "vector_value"]
 
 log = logging.getLogger(__name__)
 
-STEP_BUDGET = 1.0
-"""Seconds one step (one quantity computed, or laid out) may take in a worker."""
+STEP_BUDGET = 0.5
+"""CPU seconds laying out one quantity may take in a worker. Every preset's steps take under
+0.1 s; random typed data give exact forms with 13-digit coefficients whose layout can take
+seconds (nested radicals in e = ω/‖ω‖)."""
+COMPUTE_FACTOR = 3.0
+"""Computing a quantity (ω, ω̇, the screw axis, the wrench) may take this many layout budgets:
+the screw axis of a velocity sin(π/5) in Example 8.2.1 (c) takes 0.7–0.9 CPU s, its layout
+(but for e and the axis point's velocity) well under the layout budget."""
 
 T = TypeVar("T")
 
@@ -48,26 +55,26 @@ class _OverBudget(BaseException):
 
 
 @contextmanager
-def _alarm(seconds: float) -> Iterator[None]:
+def _cpu_alarm(seconds: float) -> Iterator[None]:
     def on_alarm(signum: int, frame: object) -> None:
         raise _OverBudget
 
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    previous = signal.signal(signal.SIGPROF, on_alarm)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
 
 
 def _within(budget: float | None, step: Callable[..., T], *args: Any) -> T | None:
-    """``step(*args)``, or None when it takes longer than ``budget`` seconds (no budget
+    """``step(*args)``, or None when it takes more than ``budget`` seconds of CPU (no budget
     outside the main thread of a process, or when ``budget`` is None)."""
     if budget is None or threading.current_thread() is not threading.main_thread():
         return step(*args)
     try:
-        with _alarm(budget):
+        with _cpu_alarm(budget):
             return step(*args)
     except _OverBudget:
         log.info("exact step %s over its %.1f s budget", getattr(step, "__name__", step),
@@ -92,6 +99,11 @@ def scalar_value(expr: Any) -> ExactValue | None:
         return ExactValue(mathml(expr), exact_text(expr), (float(expr),))
     except Exception:  # noqa: BLE001
         return None
+
+
+def _computing(budget: float | None) -> float | None:
+    """The budget of one computing step (see :data:`COMPUTE_FACTOR`)."""
+    return None if budget is None else COMPUTE_FACTOR * budget
 
 
 def _layout(x: Any, budget: float | None) -> ExactValue | None:
@@ -121,8 +133,8 @@ def compute_forms(key: ExactKey, budget: float | None = None,
                   partial: Callable[[ExactForms], None] | None = None) -> ExactForms:
     """Exact ω, ω̇ and screw axis (or the wrench) of the inputs ``key``, laid out.
 
-    ``budget``: seconds per step (see :data:`STEP_BUDGET`; None: no limit, as in the tests'
-    own process). ``partial`` receives ω and ω̇ (``complete=False``) before the screw axis is
+    ``budget``: CPU seconds per step (see :data:`STEP_BUDGET`; None: no limit, as in the
+    tests' own process). ``partial`` receives ω and ω̇ (``complete=False``) before the screw axis is
     computed. A failure gives empty :class:`ExactForms` (the floats stay on screen) and is
     logged.
     """
@@ -130,20 +142,20 @@ def compute_forms(key: ExactKey, budget: float | None = None,
         data = _inputs(key)
         p = data["points"]
         if key[0] == "wrench":
-            wrench = _within(budget, symbolic.exact_wrench, p, data["moments"])
+            wrench = _within(_computing(budget), symbolic.exact_wrench, p, data["moments"])
             return ExactForms(key, wrench=_laid_out(wrench, budget))
         v = data.get("velocities")
-        omega = None if v is None else _within(budget, symbolic.exact_omega, p, v)
+        omega = None if v is None else _within(_computing(budget), symbolic.exact_omega, p, v)
         if omega is None:
             return ExactForms(key)
         a = data.get("accelerations")
-        omega_dot = None if a is None else _within(budget, symbolic.exact_omega_dot, p, v, a,
-                                                   omega)
+        omega_dot = None if a is None else _within(_computing(budget),
+                                                   symbolic.exact_omega_dot, p, v, a, omega)
         first = ExactForms(key, _layout(omega, budget), _layout(omega_dot, budget),
                            complete=False)
         if partial is not None:
             partial(first)
-        screw = _within(budget, symbolic.exact_screw, p, v, omega)
+        screw = _within(_computing(budget), symbolic.exact_screw, p, v, omega)
         return replace(first, screw=_laid_out(screw, budget), complete=True)
     except ExpressionError:
         log.exception("exact input refused by the exact parser: %r", key)

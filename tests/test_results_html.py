@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from kinematics.errors import ExpressionError
+from scenes.exact_worker import compute_forms
 from scenes.presets import load_presets
 from scenes.results_html import (
     Units,
@@ -21,7 +22,6 @@ from scenes.results_html import (
     results_blocks,
     results_html,
 )
-from scenes.exact_worker import compute_forms
 from scenes.state import (
     ExactForms,
     Results,
