@@ -24,6 +24,7 @@ import signal
 import socket
 import sys
 import threading
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -96,11 +97,14 @@ def main(argv: list[str] | None = None) -> int:
     import viser
 
     from scenes import exact_jobs
-    from scenes.session import Session
+    from scenes.session import Session, shutdown_workers
     from scenes.state import exact_key, state_from_preset
 
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    # A tab closed while its last update was being built: that update goes nowhere, which is
+    # what should happen to it (viser warns once per connection).
+    warnings.filterwarnings("ignore", message=r"Queued a \w+ on a closed connection")
     try:
         # viser prints its own URL box even with verbose=False, and for 0.0.0.0 it says
         # "localhost": the banner below says where the server can really be opened.
@@ -118,18 +122,27 @@ def main(argv: list[str] | None = None) -> int:
     exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in presets.values())
 
     sessions: dict[int, Session] = {}
+    departed: set[int] = set()
+    """Tabs that left while their session was still being built."""
     sessions_lock = threading.Lock()
 
     @server.on_client_connect
     def _connect(client: Any) -> None:
         session = Session(client, presets, args.preset, css=css)
         with sessions_lock:
-            sessions[client.client_id] = session
+            left = client.client_id in departed
+            departed.discard(client.client_id)
+            if not left:
+                sessions[client.client_id] = session
+        if left:
+            session.close()
 
     @server.on_client_disconnect
     def _disconnect(client: Any) -> None:
         with sessions_lock:
             session = sessions.pop(client.client_id, None)
+            if session is None:
+                departed.add(client.client_id)
         if session is not None:
             session.close()
             if os.environ.get("K8_TIMING") and session.timing.samples:
@@ -147,12 +160,15 @@ def main(argv: list[str] | None = None) -> int:
             pass
     except KeyboardInterrupt:
         pass
-    # A quiet stop: the sessions first (callbacks still queued in viser's pool then return at
-    # once), the exact-forms pool next (queued jobs dropped, workers terminated), viser last.
+    # Clean stop under load: every session drops its pending inputs, queued updates are
+    # cancelled, the exact-forms pool drops its queued jobs and ends its workers, then the
+    # server closes the connections.
     with sessions_lock:
-        open_sessions = list(sessions.values())
-    for session in open_sessions:
+        closing = list(sessions.values())
+        sessions.clear()
+    for session in closing:
         session.close()
+    shutdown_workers()
     exact_jobs.shutdown()
     server.stop()
     return 0

@@ -34,6 +34,12 @@ __all__ = ["ExactParser", "parse_text"]
 _LIMIT = sympy.Integer(RATIONAL_LIMIT)
 
 
+def _tiny_is_zero(expr: sympy.Expr) -> bool:
+    """Whether ``expr``, whose float is below the zero tolerance, is exactly zero (``sin(pi)``,
+    ``(1 + sqrt(2))^2 - 3 - 2*sqrt(2)``) rather than merely tiny (``sin(1e-99)``)."""
+    return bool(expr.equals(0))
+
+
 @dataclass(frozen=True)
 class ExactNode:
     """A parsed sub-expression: exact value, float estimate, size estimate (≈ bits)."""
@@ -106,13 +112,20 @@ class ExactParser(Parser[ExactNode]):
         expr = node.expr
         if expr.is_Rational:
             return bool(expr == 0)
-        return abs(float_of(expr)) < ZERO_TOLERANCE  # False for nan: the final check decides
+        if not abs(float_of(expr)) < ZERO_TOLERANCE:  # False for nan: the final check decides
+            return False
+        return _tiny_is_zero(expr)
 
     def _is_negative(self, node: ExactNode) -> bool:
         expr = node.expr
         if expr.is_Rational:
             return bool(expr < 0)
-        return float_of(expr) < -ZERO_TOLERANCE
+        value = float_of(expr)
+        if abs(value) >= ZERO_TOLERANCE or value != value:
+            return value < 0
+        # Too small for a float to tell its sign (−sin(1e-99)): ask sympy, whose evalf keeps
+        # relative precision however small the value.
+        return not _tiny_is_zero(expr) and bool(expr.evalf(30).is_negative)
 
     def _exponent(self, node: ExactNode) -> tuple[int, int] | None:
         e = node.expr

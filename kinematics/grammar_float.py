@@ -196,18 +196,16 @@ class FloatParser(Parser[FloatNode]):
             return node.value == 0
         if abs(node.approx) - node.err > ZERO_TOLERANCE:
             return False
-        if abs(node.approx) + node.err < ZERO_TOLERANCE:
-            return True
-        raise Undecided
+        raise Undecided  # below the tolerance the exact parser asks whether it is exactly 0
 
     def _is_negative(self, node: FloatNode) -> bool:
         if node.value is not None:
             return node.value < 0
         if node.approx + node.err < -ZERO_TOLERANCE:
             return True
-        if node.approx - node.err > -ZERO_TOLERANCE:
+        if node.approx - node.err > ZERO_TOLERANCE:
             return False
-        raise Undecided
+        raise Undecided  # too small for a float to tell its sign: the exact parser's evalf can
 
     def _exponent(self, node: FloatNode) -> tuple[int, int] | None:
         if node.value is None:

@@ -67,7 +67,10 @@ def test_typed_values_are_read_in_floats_as_the_exact_parser_reads_them(text: st
 @pytest.mark.parametrize("text", ["1/(sqrt(2) - sqrt(2))", "1/(sqrt(2)^2 - 2)",
                                   "2^(sqrt(2)^2)", "2^sin(pi/6)", "tan(pi/2)",
                                   "sqrt(sqrt(2) - 1.4142135623730950488016887242096980785697)",
-                                  "sin(10^64)", "1/sin(pi)"])
+                                  "sin(10^64)", "1/sin(pi)",
+                                  # too small for a float to show a sign, or to be zero:
+                                  "sqrt(sin(1e-99))", "sqrt(-sin(1e-99))", "1/sin(1e-99)",
+                                  "sqrt(sin(pi))", "1/((1+sqrt(2))^2-3-2*sqrt(2))"])
 def test_what_floats_cannot_decide_is_left_to_the_exact_parser(text: str) -> None:
     with pytest.raises(Undecided):
         float_text(text)

@@ -34,7 +34,7 @@ from scenes.state import (
 )
 
 PRESETS = load_presets()
-SNAPSHOT = Path(__file__).parent / "data" / "results_html_2d98045.json"
+SNAPSHOT = Path(__file__).parent / "data" / "results_html_6ab9b0a.json"
 
 
 def forms_of(state: State) -> ExactForms:
@@ -110,7 +110,7 @@ def _snapshot_cases() -> list[str]:
 def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(case: str) -> None:
     """The HTML of every preset, and of typed edits with radicals and π, with the exact
     forms laid out by the worker function and pasted as strings, is the HTML main rendered
-    with sympy in the serving process (2d98045; tests/data/results_html_2d98045.json)."""
+    with sympy in the serving process (6ab9b0a; tests/data/results_html_6ab9b0a.json)."""
     expected = json.loads(SNAPSHOT.read_text(encoding="utf-8"))["html"][case]
     preset_id, _, edit = case.partition(" ")
     state = state_from_preset(PRESETS[preset_id])

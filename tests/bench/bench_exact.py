@@ -1,10 +1,11 @@
 """Benchmark: a typed exact expression → its exact form on screen (run by hand; not collected).
 
     python tests/bench/bench_exact.py [--baseline DIR] [--edits 20] [--others 5] [--same]
+                                      [--skip-cache]
 
 Starts ``app.py`` on loopback (this tree, and first the tree ``--baseline`` if given: e.g.
 ``git archive 2d98045 | tar -x -C /tmp/k8-before``), connects websocket clients that speak
-viser's protocol (tests/bench/wsclient.py) and, for one measured client, types an exact
+viser's protocol (tests/loadclient.py) and, for one measured client, types an exact
 velocity such as ``-1, sqrt(5)/3, 2`` into ṗ2 every 2 s, timing from the message sent to
 
 * **decimals** — the first update of the results panel;
@@ -12,8 +13,11 @@ velocity such as ``-1, sqrt(5)/3, 2`` into ṗ2 every 2 s, timing from the messa
   this process with the worker's own function);
 * **complete** — exact ω shown and no "computing the exact forms…" note;
 
-alone, then while ``--others`` other clients each type one exact expression every 2 s. Each
-client types its own expressions (``--same``: all type the same ones, the cache's case).
+alone, alone again with the same expressions (the cache's case: every exact form was computed
+before), then while ``--others`` other clients each type one exact expression every 2 s. Each
+client types its own expressions (``--same``: all type the same ones). Before that, in this
+process, the pool's cache: every preset's exact forms requested from a fresh pool (computed)
+and again (cached).
 Prints p50 / p95 / max, the serving process's CPU per exact edit (user + system, from
 /proc), the workers' CPU per edit, the app's start (launch → HTTP 200 → first tab showing
 its exact forms), the core count and the load average beside every figure.
@@ -31,6 +35,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import urllib.request
 from collections.abc import Callable
@@ -40,11 +45,9 @@ from typing import Any
 HERE = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(HERE))
 
-from tests.bench.wsclient import PanelClient  # noqa: E402
+from tests.loadclient import ViserClient, connect_ready  # noqa: E402
 
 FIELD = "ṗ2"
-RESULTS = '<div class="k8-results">'
-"""How the results block starts (the style block mentions .k8-results too)."""
 PRESET = "example-8.2.1a"
 CADENCE = 2.0
 TICK = os.sysconf("SC_CLK_TCK")
@@ -164,60 +167,68 @@ class App:
         return Path(self.log.name).read_text()
 
 
-def stages(record: dict, start: float, want: str) -> list[tuple[str, Callable[[], Any]]]:
-    """When the results block (``record``) shows the decimals, the exact ω ``want``, all."""
+class Watch:
+    """The measured tab's results (every k8-results block, joined) and when they last
+    changed (a frame listener of :class:`tests.loadclient.ViserClient`)."""
 
-    def first() -> float | None:
-        return record["changed_at"] if record["changed_at"] > start else None
+    def __init__(self, client: ViserClient) -> None:
+        self.client = client
+        self.html = client.model.results_html
+        self.changed_at = time.perf_counter()
+        client.add_listener(self._on_frame)
 
-    def omega() -> float | None:
-        ok = first() and omega_label(record["props"]["content"]) == want
-        return record["changed_at"] if ok else None
+    def _on_frame(self, frame: Any) -> None:
+        html = self.client.model.results_html
+        if html != self.html:
+            self.html, self.changed_at = html, frame.received
 
-    def complete() -> float | None:
-        ok = omega() and 'class="pending"' not in record["props"]["content"]
-        return record["changed_at"] if ok else None
+
+def stages(watch: Watch, start: float, want: str) -> list[tuple[str, Callable[[], bool]]]:
+    """When the results show the decimals (first change), the exact ω ``want``, all."""
+
+    def first() -> bool:
+        return watch.changed_at > start
+
+    def omega() -> bool:
+        return first() and omega_label(watch.html) == want
+
+    def complete() -> bool:
+        return omega() and 'class="pending"' not in watch.html
 
     return [("decimals", first), ("exact ω", omega), ("complete", complete)]
 
 
-async def connected(app: App) -> tuple[PanelClient, str, dict[str, Any]]:
-    """A client with its panel: the client, the field's uuid, the results block's record."""
-    client = PanelClient(app.url)
-    await client.connect()
-    field = await client.wait_for(lambda: client.find(
-        "GuiTextMessage", lambda r: r["props"].get("label") == FIELD), 60)
-    results = await client.wait_for(lambda: client.find(
-        "GuiHtmlMessage", lambda r: r["props"].get("content", "").startswith(RESULTS)), 60)
-    assert field and results, "the panel did not arrive"
-    return client, field, client.components[results]
+async def connected(app: App) -> tuple[ViserClient, Watch]:
+    client, _ = await connect_ready(app.url)
+    return client, Watch(client)
 
 
-async def measure(client: PanelClient, field: str, record: dict[str, Any], texts: list[str],
+async def measure(client: ViserClient, watch: Watch, texts: list[str],
                   expected: dict[str, str]) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"decimals": [], "exact ω": [], "complete": []}
     missing = 0
     for text in texts:
         start = time.perf_counter()
-        await client.set_text(field, text)
-        for name, condition in stages(record, start, expected[text]):
-            at = await client.wait_for(condition, 20)
-            if at is None:
+        await client.set_text(FIELD, text)
+        for name, condition in stages(watch, start, expected[text]):
+            try:
+                await client.wait_for(condition, 20, name)
+            except TimeoutError:
                 missing += 1
                 break
-            out[name].append(at - start)
+            out[name].append(watch.changed_at - start)
         await asyncio.sleep(max(0.0, start + CADENCE - time.perf_counter()))
     if missing:
         print(f"    ({missing} edits never showed their exact ω within 20 s)")
     return out
 
 
-async def typist(client: PanelClient, field: str, texts: list[str], phase: float,
+async def typist(client: ViserClient, texts: list[str], phase: float,
                  stop: asyncio.Event) -> int:
     await asyncio.sleep(phase)
     sent = 0
     while not stop.is_set():
-        await client.set_text(field, texts[sent % len(texts)])
+        await client.set_text(FIELD, texts[sent % len(texts)])
         sent += 1
         try:
             await asyncio.wait_for(stop.wait(), CADENCE)
@@ -235,16 +246,16 @@ async def scenario(app: App, others: int, texts: list[str], expected: dict[str, 
     cpu0, tree0 = cpu_seconds(app.proc.pid), tree_cpu(app.proc.pid)
     stop = asyncio.Event()
     typists = [asyncio.create_task(typist(
-        client, field, texts if same else expressions(1000 + k, 40),
+        client, texts if same else expressions(1000 + k, 40),
         CADENCE * (k + 1) / (others + 1), stop))
-        for k, (client, field, _) in enumerate(clients[1:])]
+        for k, (client, _) in enumerate(clients[1:])]
     figures = await measure(*clients[0], texts, expected)
     stop.set()
     sent = sum(await asyncio.gather(*typists))
     await asyncio.sleep(1.0)  # the last exact jobs
     cpu = cpu_seconds(app.proc.pid) - cpu0
     workers = tree_cpu(app.proc.pid) - tree0
-    for client, _, _ in clients:
+    for client, _ in clients:
         await client.close()
     return figures, sent + len(texts), cpu, workers
 
@@ -258,21 +269,55 @@ def show(name: str, samples: list[float]) -> str:
 
 
 async def first_tab(app: App) -> float:
-    client = PanelClient(app.url)
+    """Seconds from the app's launch until a first tab shows its preset's exact forms."""
+    client = ViserClient(app.url)
     await client.connect()
 
     def ready() -> bool:
-        uuid = client.find("GuiHtmlMessage", lambda r: r["props"].get(
-            "content", "").startswith(RESULTS))
-        if uuid is None:
-            return False
-        content = client.components[uuid]["props"]["content"]
-        return 'class="pending"' not in content and "<math" in content
+        html = client.model.results_html
+        return bool(html) and 'class="pending"' not in html and "<math" in html
 
-    await client.wait_for(ready, 60)
+    await client.wait_for(ready, 60, "the first tab's exact forms")
     elapsed = time.perf_counter() - app.t0
     await client.close()
     return elapsed
+
+
+def cache_figures() -> None:
+    """Every preset's exact forms from a fresh pool of one worker (computed), then again
+    (from the cache): what thirty students opening one preset cost after the first."""
+    from scenes.exact_jobs import ExactPool
+    from scenes.presets import load_presets
+    from scenes.state import exact_key, state_from_preset
+
+    keys = [k for k in (exact_key(state_from_preset(p)) for p in load_presets().values())
+            if k is not None]
+    pool = ExactPool(workers=1).start()
+    try:
+        assert pool.wait_ready(60), "the pool's worker did not start"
+        cold, warm = [], []
+        for key in keys:
+            done = threading.Event()
+
+            def deliver(forms: Any, done: threading.Event = done) -> None:
+                if forms.complete:
+                    done.set()
+
+            t0 = time.perf_counter()
+            if pool.request(key, deliver, owner="bench") is None:
+                done.wait(30)
+            cold.append(time.perf_counter() - t0)
+        for key in keys:
+            t0 = time.perf_counter()
+            forms = pool.request(key, lambda f: None, owner="bench")
+            warm.append(time.perf_counter() - t0)
+            assert forms is not None and forms.complete, "not cached"
+        print(f"cache ({len(keys)} presets, one worker, in this process)   [{load()}]")
+        print(f"    {show('first request (computed)', cold)}")
+        print(f"    second request (cached) p50 {1e6 * statistics.median(warm):.0f} µs / "
+              f"max {1e6 * max(warm):.0f} µs; stats {pool.stats}")
+    finally:
+        pool.shutdown()
 
 
 def idle_cpu(app: App, seconds: float = 3.0) -> float:
@@ -292,13 +337,14 @@ def run(root: Path, args: argparse.Namespace, sets: list[list[str]], expected: d
               f"{tab:.2f} s   [{load()}]")
         time.sleep(3)  # presets computed ahead (new code) before measuring
         idle = idle_cpu(app)
-        for others, texts in zip((0, args.others), sets, strict=True):
+        runs = [(0, sets[0], "alone"), (0, sets[0], "alone again, same edits (cached)"),
+                (args.others, sets[1], f"with {args.others} others typing")]
+        for others, texts, title in runs:
             t0 = time.perf_counter()
             figures, edits, server, workers = asyncio.run(
                 scenario(app, others, texts, expected, args.same))
             server -= idle * (time.perf_counter() - t0)
-            print(f"  {'alone' if not others else f'with {others} others typing'}: "
-                  f"{edits} exact edits   [{load()}]")
+            print(f"  {title}: {edits} exact edits   [{load()}]")
             for name, samples in figures.items():
                 print(f"    {show(name, samples)}")
             print(f"    CPU per exact edit: serving process {server / edits * 1e3:.1f} ms "
@@ -317,6 +363,8 @@ def main() -> None:
     parser.add_argument("--edits", type=int, default=20)
     parser.add_argument("--others", type=int, default=5)
     parser.add_argument("--same", action="store_true")
+    parser.add_argument("--skip-cache", action="store_true",
+                        help="skip the in-process cache figure")
     args = parser.parse_args()
     sets = [expressions(7, args.edits), expressions(8, args.edits)]  # new to the cache
     print(f"bench_exact: {args.edits} typed exact velocities into {FIELD} of {PRESET}, one per "
@@ -324,6 +372,8 @@ def main() -> None:
     t0 = time.perf_counter()
     expected = expected_omega(sets[0] + sets[1])
     print(f"(expected exact ω of each computed here in {time.perf_counter() - t0:.1f} s)")
+    if not args.skip_cache:
+        cache_figures()
     for root in ([args.baseline] if args.baseline else []) + [HERE]:
         run(root.resolve(), args, sets, expected)
 
