@@ -13,7 +13,9 @@ velocities (8.5), ``P̈`` from the accelerations (8.22), ``R = P Pᵀ`` (8.18),
 Every function returns ``None`` instead of a result when there is no exact answer to show:
 an input is inexact (a float) or too complicated, the points are collinear (J singular), or
 the computation runs longer than :data:`TIME_BUDGET` seconds (checked between steps; no
-threads or signals). Malformed shapes raise :class:`~kinematics.errors.InputError`.
+threads or signals; ``time_budget=math.inf`` for a caller that bounds the time itself, as
+the exact-forms worker processes do with CPU-time signals). Malformed shapes raise
+:class:`~kinematics.errors.InputError`.
 """
 
 from __future__ import annotations
@@ -45,8 +47,8 @@ class _Timeout(Exception):
 
 
 class _Clock:
-    def __init__(self, budget: float = TIME_BUDGET) -> None:
-        self.deadline = time.perf_counter() + budget
+    def __init__(self, budget: float | None = None) -> None:
+        self.deadline = time.perf_counter() + (TIME_BUDGET if budget is None else budget)
 
     def check(self) -> None:
         if time.perf_counter() > self.deadline:
@@ -202,7 +204,8 @@ def _prepare(points: Any, *others: tuple[Any, str]) -> list[sympy.Matrix | None]
 # ---------------------------------------------------------------------------- public API
 
 
-def exact_omega(points: Any, velocities: Any) -> sympy.Matrix | None:
+def exact_omega(points: Any, velocities: Any, *, time_budget: float | None = None
+                ) -> sympy.Matrix | None:
     """Exact angular velocity ``ω = 2 J⁻¹ vect(Ṗ Pᵀ)`` — eq. (8.20).
 
     ``points`` and ``velocities`` are n×3 rows of exact numbers. Returns a 3×1 sympy Matrix,
@@ -212,7 +215,7 @@ def exact_omega(points: Any, velocities: Any) -> sympy.Matrix | None:
     pts, vel = _prepare(points, (velocities, "velocities"))
     if pts is None or vel is None:
         return None
-    clock = _Clock()
+    clock = _Clock(time_budget)
     try:
         return _omega(pts, vel, clock)
     except (_Timeout, *_COMPUTE_ERRORS):
@@ -220,7 +223,8 @@ def exact_omega(points: Any, velocities: Any) -> sympy.Matrix | None:
 
 
 def exact_omega_dot(points: Any, velocities: Any, accelerations: Any,
-                    omega: Any = None) -> sympy.Matrix | None:
+                    omega: Any = None, *, time_budget: float | None = None
+                    ) -> sympy.Matrix | None:
     """Exact angular acceleration ``ω̇ = 2 J⁻¹ vect(P̈ Pᵀ − Ω² R)`` — eq. (8.33).
 
     ``omega`` is the exact ω (e.g. from :func:`exact_omega`); when omitted it is computed
@@ -231,7 +235,7 @@ def exact_omega_dot(points: Any, velocities: Any, accelerations: Any,
     w = _omega_vector(omega) if omega is not None else None
     if pts is None or acc is None or (omega is not None and w is None):
         return None
-    clock = _Clock()
+    clock = _Clock(time_budget)
     try:
         w = _given_or_robust_omega(w, pts, vel, clock)
         if w is None:
@@ -245,7 +249,8 @@ def exact_omega_dot(points: Any, velocities: Any, accelerations: Any,
         return None
 
 
-def exact_screw(points: Any, velocities: Any, omega: Any = None) -> dict[str, Any] | None:
+def exact_screw(points: Any, velocities: Any, omega: Any = None, *,
+                time_budget: float | None = None) -> dict[str, Any] | None:
     """Exact instantaneous screw axis, from eq. (3.70) with the centroid ``c`` as reference.
 
     With ``ċ`` the mean of the velocities and ``ω`` the angular velocity (computed with
@@ -264,7 +269,7 @@ def exact_screw(points: Any, velocities: Any, omega: Any = None) -> dict[str, An
     w = _omega_vector(omega) if omega is not None else None
     if pts is None or vel is None or (omega is not None and w is None):
         return None
-    clock = _Clock()
+    clock = _Clock(time_budget)
     try:
         w = _given_or_robust_omega(w, pts, vel, clock)
         if w is None:
@@ -286,7 +291,8 @@ def exact_screw(points: Any, velocities: Any, omega: Any = None) -> dict[str, An
             "axis_velocity": axis_velocity, "min_speed": min_speed}
 
 
-def exact_wrench(points: Any, moments: Any) -> dict[str, Any] | None:
+def exact_wrench(points: Any, moments: Any, *, time_budget: float | None = None
+                 ) -> dict[str, Any] | None:
     """Exact force, line of action and least moment from moments n_k (Exercises 8.10–8.11).
 
     With n_k = n_O + p_k × f the moments form a velocity-like field with ω = −f, so
@@ -295,10 +301,10 @@ def exact_wrench(points: Any, moments: Any) -> dict[str, Any] | None:
     the origin), ``line_direction`` (f/‖f‖), ``min_moment`` ((n·f/‖f‖²) f) and ``pitch``; None
     when f = 0, on collinear points, inexact inputs or timeout.
     """
-    w = exact_omega(points, moments)
+    w = exact_omega(points, moments, time_budget=time_budget)
     if w is None:
         return None
-    screw = exact_screw(points, moments, w)
+    screw = exact_screw(points, moments, w, time_budget=time_budget)
     if screw is None:
         return None
     return {"force": -w, "line_point": screw["point"], "line_direction": -screw["direction"],

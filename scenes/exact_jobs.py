@@ -14,8 +14,11 @@ cache, or later through its ``deliver`` callback, as strings laid out by a worke
   worker replaced) when a student's job is waiting for a worker;
 * **student first**: background jobs (presets) run only on a free worker and give their
   worker up to a student's job;
-* **time-limited**: a job running longer than :data:`TIME_LIMIT` is abandoned (the worker
-  killed and replaced) and delivered as ``timed_out`` — the decimals stay on screen;
+* **time-limited**: a job whose worker used more than :data:`TIME_LIMIT` seconds of CPU on it
+  (or ran :data:`WALL_FACTOR` times that in wall time) is abandoned (the worker killed and
+  replaced) and delivered as ``timed_out`` — the decimals stay on screen. CPU time, so that a
+  busy machine, where a low-priority worker waits for the CPU, does not give up on (and cache
+  as timed out) data an idle one shows exactly;
 * **quiet shutdown** (:meth:`ExactPool.shutdown`): queued work is dropped, the workers are
   terminated, requests after that are ignored.
 
@@ -48,16 +51,21 @@ from typing import Any
 
 from scenes.state import ExactForms, ExactKey
 
-__all__ = ["BACKGROUND", "STUDENT", "TIME_LIMIT", "ExactPool", "cancel", "default_pool",
-           "default_workers", "prefetch", "request", "shutdown"]
+__all__ = ["BACKGROUND", "STUDENT", "TIME_LIMIT", "WALL_FACTOR", "ExactPool", "cancel",
+           "default_pool", "default_workers", "prefetch", "request", "shutdown"]
 
 log = logging.getLogger(__name__)
 
 STUDENT, BACKGROUND = 0, 1
 """Job priorities: a student's edit, a preset computed ahead."""
 TIME_LIMIT = 8.0
-"""Seconds after which a job is abandoned and its worker replaced (the worker's own step
+"""CPU seconds after which a job is abandoned and its worker replaced (the worker's own step
 budgets, :data:`scenes.exact_worker.STEP_BUDGET`, normally end a job well before)."""
+WALL_FACTOR = 8.0
+"""A job is abandoned after this many :data:`TIME_LIMIT` of wall time, whatever its CPU."""
+POLL = 0.25
+"""Seconds between looks at a running job's CPU time."""
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 CACHE_SIZE = 2048
 """Exact results kept (distinct keys)."""
 WORK = "scenes.exact_worker:compute_forms"
@@ -137,6 +145,7 @@ class _Job:
     subscribers: dict[Hashable, Deliver] = field(default_factory=dict)
     worker: _Worker | None = None
     started: float = 0.0
+    cpu_started: float = 0.0
     run: int = -1
     """Which run of the job a worker's answer belongs to."""
 
@@ -426,6 +435,7 @@ class ExactPool:
                     to_replace.append(worker)
                     continue
                 job.worker, job.started, worker.job = worker, time.monotonic(), job
+                job.cpu_started = _cpu_seconds(worker)
             waiting = sum(1 for j in self._queue if j.priority == STUDENT)
             booting = sum(1 for w in self._workers if not w.ready)
             for worker in self._workers:
@@ -450,13 +460,23 @@ class ExactPool:
             starts = [w.job.started for w in self._workers if w.job is not None]
         if not starts:
             return None
-        return max(0.0, min(starts) + self.time_limit - time.monotonic()) + 0.01
+        return min(POLL, max(0.0, min(starts) + self.time_limit - time.monotonic()) + 0.01)
+
+    def _over_limit(self, worker: _Worker, now: float) -> bool:
+        job = worker.job
+        if job is None:
+            return False
+        if now - job.started > WALL_FACTOR * self.time_limit:
+            return True
+        if now - job.started <= self.time_limit:
+            return False  # the CPU time cannot exceed the wall time
+        return _cpu_seconds(worker) - job.cpu_started > self.time_limit
 
     def _enforce_time_limit(self) -> None:
         now = time.monotonic()
         with self._lock:
-            late = [w for w in self._workers
-                    if w.job is not None and now - w.job.started > self.time_limit]
+            workers = list(self._workers)
+        late = [w for w in workers if self._over_limit(w, now)]
         for worker in late:
             job = worker.job
             if job is None:
@@ -505,6 +525,17 @@ class ExactPool:
                 deliver(forms)
             except Exception:  # noqa: BLE001 - one session's failure is not the pool's
                 log.exception("delivering exact forms failed")
+
+
+def _cpu_seconds(worker: _Worker) -> float:
+    """The CPU time (user + system) ``worker``'s process has used; 0 where /proc cannot tell
+    (then only the wall-clock limit holds)."""
+    try:
+        with open(f"/proc/{worker.process.pid}/stat", "rb") as stat:
+            fields = stat.read().rsplit(b")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / _TICK
+    except (OSError, IndexError, ValueError, TypeError):
+        return 0.0
 
 
 def _kill(worker: _Worker) -> None:

@@ -17,7 +17,9 @@ shows the same forms): a quantity over budget keeps its decimals and the others 
 
 from __future__ import annotations
 
+import functools
 import logging
+import math
 import signal
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -41,10 +43,12 @@ STEP_BUDGET = 0.5
 """CPU seconds laying out one quantity may take in a worker. Every preset's steps take under
 0.1 s; random typed data give exact forms with 13-digit coefficients whose layout can take
 seconds (nested radicals in e = ω/‖ω‖)."""
-COMPUTE_FACTOR = 3.0
-"""Computing a quantity (ω, ω̇, the screw axis, the wrench) may take this many layout budgets:
-the screw axis of a velocity sin(π/5) in Example 8.2.1 (c) takes 0.7–0.9 CPU s, its layout
-(but for e and the axis point's velocity) well under the layout budget."""
+COMPUTE_FACTOR = 6.0
+"""Computing a quantity (ω, ω̇, the screw axis, the wrench) may take this many layout budgets
+(3 CPU s): the screw axis of a velocity sin(π/5) in Example 8.2.1 (c) takes 0.7–0.9 CPU s
+on an idle machine and more on a busy one (shared caches), its layout but for e and the axis
+point's velocity (2–3 CPU s each) well under the layout budget. The pool's wall-clock limit
+(:data:`scenes.exact_jobs.TIME_LIMIT`) ends a job whose steps add up to more."""
 
 T = TypeVar("T")
 
@@ -106,6 +110,13 @@ def _computing(budget: float | None) -> float | None:
     return None if budget is None else COMPUTE_FACTOR * budget
 
 
+def partial_fn(fn: Callable[..., T], clock: float) -> Callable[..., T]:
+    """``fn`` (a :mod:`kinematics.symbolic` function) with its own clock set to ``clock``."""
+    step = functools.partial(fn, time_budget=clock)
+    functools.update_wrapper(step, fn)
+    return step
+
+
 def _layout(x: Any, budget: float | None) -> ExactValue | None:
     """A sympy matrix (a vector) or number laid out within ``budget``; None for None."""
     if x is None:
@@ -138,24 +149,31 @@ def compute_forms(key: ExactKey, budget: float | None = None,
     computed. A failure gives empty :class:`ExactForms` (the floats stay on screen) and is
     logged.
     """
+    # kinematics.symbolic's own wall clock is off: this module's CPU-time budgets bound the
+    # steps (none in the tests' own process), and on a busy machine a wall clock would give
+    # up on data an idle one shows exactly.
+    clock = math.inf
     try:
         data = _inputs(key)
         p = data["points"]
         if key[0] == "wrench":
-            wrench = _within(_computing(budget), symbolic.exact_wrench, p, data["moments"])
+            wrench = _within(_computing(budget), partial_fn(symbolic.exact_wrench, clock),
+                             p, data["moments"])
             return ExactForms(key, wrench=_laid_out(wrench, budget))
         v = data.get("velocities")
-        omega = None if v is None else _within(_computing(budget), symbolic.exact_omega, p, v)
+        omega = None if v is None else _within(
+            _computing(budget), partial_fn(symbolic.exact_omega, clock), p, v)
         if omega is None:
             return ExactForms(key)
         a = data.get("accelerations")
-        omega_dot = None if a is None else _within(_computing(budget),
-                                                   symbolic.exact_omega_dot, p, v, a, omega)
+        omega_dot = None if a is None else _within(
+            _computing(budget), partial_fn(symbolic.exact_omega_dot, clock), p, v, a, omega)
         first = ExactForms(key, _layout(omega, budget), _layout(omega_dot, budget),
                            complete=False)
         if partial is not None:
             partial(first)
-        screw = _within(_computing(budget), symbolic.exact_screw, p, v, omega)
+        screw = _within(_computing(budget), partial_fn(symbolic.exact_screw, clock), p, v,
+                        omega)
         return replace(first, screw=_laid_out(screw, budget), complete=True)
     except ExpressionError:
         log.exception("exact input refused by the exact parser: %r", key)

@@ -4,7 +4,7 @@ A key is ``(kind, log_path, label, seconds)``: the worker appends ``label`` to t
 ``log_path`` (so a test counts computations across processes), then
 
 * ``"sleep"``: sleeps ``seconds``, sends a partial result, returns;
-* ``"hang"``: never returns (as sympy sometimes does): the pool's time limit must end it.
+* ``"hang"``: never returns, busy (as sympy sometimes is): the pool's time limit must end it.
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ def work(key: Any, budget: float | None, partial: Callable[[ExactForms], None]) 
     with open(log_path, "a", encoding="utf-8") as log:
         log.write(label + "\n")
     if kind == "hang":
-        while True:
-            time.sleep(0.05)
+        while True:  # burns CPU, as a sympy computation that never ends does
+            sum(range(10_000))
     partial(ExactForms(key, omega=labelled(label), complete=False))
     time.sleep(float(seconds))
     return ExactForms(key, omega=labelled(label))

@@ -18,7 +18,7 @@ from typing import Any
 
 import pytest
 
-from scenes.exact_jobs import ExactPool
+from scenes.exact_jobs import WALL_FACTOR, ExactPool
 from scenes.presets import load_presets
 from scenes.state import ExactForms, exact_key, state_from_preset
 from tests.exact_helpers import computed
@@ -203,7 +203,9 @@ def test_a_hung_job_is_abandoned_at_its_time_limit_and_the_next_job_works(
     assert hung.wait(lambda forms: len(forms) > 0)
     waited = time.monotonic() - start
     assert hung.forms == [ExactForms(("hang", log, "hung", "0"), timed_out=True)]
-    assert 1.0 <= waited < 5.0, waited  # not before its limit; abandoned, not awaited
+    # Not before its limit (1 CPU s, so never before 1 s), abandoned, not awaited: at the
+    # latest after WALL_FACTOR limits of wall time (a busy machine lends the worker little CPU).
+    assert 1.0 <= waited < WALL_FACTOR * 1.0 + 1.0, waited
     assert pool.stats["timed_out"] == 1
     nxt = Inbox()
     pool.request(sleep_key(log, "next"), nxt, owner="b")
@@ -251,7 +253,7 @@ def test_shutdown_with_queued_jobs_is_quiet() -> None:
     script = textwrap.dedent(f"""
         import os, sys, time
         sys.path.insert(0, {str(ROOT)!r})
-        from scenes.exact_jobs import ExactPool
+        from scenes.exact_jobs import WALL_FACTOR, ExactPool
 
         def main():
             pool = ExactPool(workers=1, work={HELPERS!r}).start()
