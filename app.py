@@ -96,7 +96,9 @@ def main(argv: list[str] | None = None) -> int:
 
     import viser
 
+    from scenes import exact_jobs
     from scenes.session import Session, shutdown_workers
+    from scenes.state import exact_key, state_from_preset
 
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
@@ -115,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"port {args.port} on {args.host} is already in use "
                      "(choose another with --port)")
     server.gui.set_panel_label("Chapter 8 — rigid-body kinematics")
+    # Exact forms run in worker processes, started in the background; every preset's are
+    # computed ahead at low priority, so a tab opening on one gets them in its first render.
+    exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in presets.values())
 
     sessions: dict[int, Session] = {}
     departed: set[int] = set()
@@ -156,13 +161,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     # Clean stop under load: every session drops its pending inputs, queued updates are
-    # cancelled, then the server closes the connections.
+    # cancelled, the exact-forms pool drops its queued jobs and ends its workers, then the
+    # server closes the connections.
     with sessions_lock:
         closing = list(sessions.values())
         sessions.clear()
     for session in closing:
         session.close()
     shutdown_workers()
+    exact_jobs.shutdown()
     server.stop()
     return 0
 

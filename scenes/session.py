@@ -22,9 +22,13 @@ the back of the pool's queue: busy sessions take turns). Poses that arrive while
 runs are coalesced; no typed value is lost or applied out of order, and the last input is
 what the session ends showing. No thread waits on a session's lock; no thread per session.
 
-Exact results (sympy) are computed off the session (:mod:`scenes.exact_jobs`), only when
-every input is exact, on preset load and on typed edits — never per drag event; they come
-back as one more pending input.
+Exact results (sympy) are computed in worker processes (:mod:`scenes.exact_jobs`), only when
+every input is exact, on preset load and on typed edits — never per drag event. The request
+is made before the render of the new data (a preset's forms, computed at start, or any
+cached ones show in that very render; else the panel says "computing…"); what a worker
+sends later (ω and ω̇ first, then the rest) comes back as one more pending input, shown only
+if its key is still the data's. Typed text is read without sympy
+(:func:`scenes.state.read_entry`: floats and the canonical texts that key the exact forms).
 """
 
 from __future__ import annotations
@@ -41,12 +45,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from kinematics.errors import ExpressionError
-from kinematics.expressions import parse_vector_text
 from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.panel import Panel, PanelCallbacks
 from scenes.state import (
     ExactForms,
+    ExactKey,
     FieldKey,
     Frame,
     Results,
@@ -55,6 +59,7 @@ from scenes.state import (
     compute,
     exact_key,
     format_vector,
+    read_entry,
     state_from_preset,
 )
 from scenes.view import View
@@ -121,7 +126,7 @@ class _Preset:
 @dataclass(frozen=True)
 class _Exact:
     generation: int
-    result: ExactForms | None
+    result: ExactForms
 
 
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
@@ -150,6 +155,8 @@ class Session:
         self.renders = 0
         self._body: Body | None = None
         self._exact_generation = 0
+        self._exact_key: ExactKey | None = None
+        """The key of the exact forms the data need (None: not every input is exact)."""
         self._epoch = 0
         """Preset loads applied: inputs given for an earlier preset's handles are dropped."""
         self._dragging: int | None = None
@@ -206,9 +213,11 @@ class Session:
             self._pending.clear()
         with self.lock:  # a render in progress finishes first
             self._exact_generation += 1
+            self._exact_key = None
             self.state = self.results = self.exact = None
             self.errors.clear()
             self._body = None
+        exact_jobs.cancel(self)
 
     def _put(self, key: tuple[Any, ...], item: _Input, *, drop_pending: bool = False) -> None:
         with self._pending_lock:
@@ -275,9 +284,10 @@ class Session:
                 else:
                     render = True  # the error shown (or taken away)
             elif isinstance(item, _Exact):
-                if item.generation == self._exact_generation:
+                if (item.generation == self._exact_generation
+                        and item.result.key == self._exact_key):
                     self.exact = item.result
-                    self.exact_pending = False
+                    self.exact_pending = not item.result.complete
                     render = True
             elif isinstance(item, bool):
                 self.show_accelerations = item
@@ -288,16 +298,13 @@ class Session:
                     self.show_accelerations = True
                 recompute = render = True
         if schedule_exact:
-            self._new_exact()
-            self.exact_pending = exact_key(self.state) is not None
+            self._request_exact()
         if recompute:
             self.results = compute(self.state, self._body)
         if render:
             self._render()
             now = time.perf_counter()
             self.timing.samples.extend(now - t for t in poses)
-        if schedule_exact:
-            self._start_exact()
 
     def _apply_pose(self, pose: _Pose) -> bool:
         """A handle's pose into the data; True if the data changed."""
@@ -323,12 +330,12 @@ class Session:
         if item.kind not in self.state.vectors or not 0 <= item.index < self.state.n:
             return False
         try:
-            values, exact = parse_vector_text(item.text, f"{item.kind}[{item.index}]")
+            entry = read_entry(item.text, f"{item.kind}[{item.index}]")  # no sympy
         except ExpressionError as exc:
             self.errors[key] = exc
             return False
         self.errors.pop(key, None)
-        self.state = self.state.with_entry(key, VectorEntry(item.text, values, exact))
+        self.state = self.state.with_entry(key, entry)
         return True
 
     def _apply_preset(self, preset_id: str) -> None:
@@ -346,8 +353,7 @@ class Session:
         self.show_accelerations = "accelerations" in self.state.vectors
         if self.drag_mode not in self.drag_modes():
             self.drag_mode = self.drag_modes()[0]
-        self._new_exact()
-        self.exact_pending = exact_key(self.state) is not None
+        self._request_exact()
         self.results = compute(self.state, self._body)
         with self.client.atomic():
             self.view.build(self.state, self._body.mesh if self._body is not None else None,
@@ -356,7 +362,6 @@ class Session:
                              self.show_accelerations)
             self.view.fit_to_results(self.results)
             self._render()
-        self._start_exact()
 
     def drag_modes(self) -> list[str]:
         """What the gizmos may move: the vector field(s) of the preset, or the points."""
@@ -384,30 +389,34 @@ class Session:
         self.renders += 1
 
     def _new_exact(self) -> None:
-        """The data changed: exact forms computed (or being computed) for the old are stale."""
+        """The data changed: exact forms computed (or being computed) for the old are stale;
+        the pool drops this session's request (once: later drag events find none)."""
         self._exact_generation += 1
         self.exact = None
         self.exact_pending = False
+        if self._exact_key is not None:
+            self._exact_key = None
+            exact_jobs.cancel(self)
 
-    def _start_exact(self) -> None:
-        """Start the exact computation the panel says is pending (after the decimals were
-        sent); it comes back as one more input."""
+    def _request_exact(self) -> None:
+        """Ask the pool for the exact forms of the new data, if every input is exact: cached
+        forms are shown by the render that follows; else the panel says they are pending and
+        the pool's delivery comes back as one more input. Cheap (a lookup and a queued job):
+        it never delays the decimals."""
         assert self.state is not None
-        if not self.exact_pending:
+        self._new_exact()
+        key = exact_key(self.state)
+        if key is None:
             return
+        self._exact_key = key
         generation = self._exact_generation
 
-        def wanted() -> bool:
-            return generation == self._exact_generation and not self.closed
+        def deliver(forms: ExactForms) -> None:  # the pool's delivery thread
+            if generation == self._exact_generation and not self.closed:
+                self._put(("exact",), _Exact(generation, forms))
 
-        def deliver(result: ExactForms | None) -> None:
-            if wanted():
-                self._put(("exact",), _Exact(generation, result))
-
-        try:
-            exact_jobs.submit(self.state, wanted, deliver)
-        except RuntimeError:  # its pool is shut down: the server is stopping
-            self.exact_pending = False
+        forms = exact_jobs.request(key, deliver, owner=self)
+        self.exact, self.exact_pending = forms, forms is None
 
     # ---- for tests and benchmarks -------------------------------------------------------
 
