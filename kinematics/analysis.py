@@ -189,7 +189,9 @@ def analyze(
     J = v3.inertia(r)  # (8.19b)
     half_tr_J = P.s2
     J_inv = v3.Inverse(J)
-    spread = math.sqrt(max(J_inv.det / half_tr_J**3, 0.0)) if half_tr_J > 0 else 0.0
+    # Coincident points may be scaled to round-off size (s2 ≈ 1e-113): (tr J / 2)³ underflows.
+    spread = (math.sqrt(max(J_inv.det / half_tr_J / half_tr_J / half_tr_J, 0.0))
+              if half_tr_J > 0 and not coincident else 0.0)
     # Points spread across their line by less than their own round-off are collinear too.
     collinear = coincident or spread < max(COLLINEAR_TOL, 2.0 * P.beta)
     omega_s: v3.Vec | None = None

@@ -491,6 +491,17 @@ def test_any_finite_input_gets_a_finite_analysis_or_an_input_error(data, n, with
     json_text(analysis_to_json(result))
 
 
+def test_points_coincident_to_round_off_at_1e122_are_coincident_not_a_zero_division() -> None:
+    # Found by hypothesis: two points equal, the third 3e48 away at 1.9e122 (offsets far below
+    # the positions' round-off, scaled to ~1e-57: (tr J / 2)³ underflowed to 0).
+    p = np.array([[1.90830421e122, 0.0, 0.0], [1.90830421e122, 0.0, 0.0],
+                  [1.90830421e122, 0.0, 3.10031316e48]])
+    result = analyze(p, np.zeros((3, 3)))
+    assert result.note(NoteCode.COINCIDENT) is not None
+    assert_all_finite(result)
+    json_text(analysis_to_json(result))
+
+
 @settings(max_examples=200, deadline=None)
 @given(data=st.data(), n=st.integers(3, 4))
 def test_batched_functions_on_any_finite_input_answer_finitely_or_raise_a_kinematics_error(
