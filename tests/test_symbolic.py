@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import sympy
@@ -223,10 +225,12 @@ def test_a_rigid_screw_motion_with_radicals_is_recovered_exactly(
     assume(omega != sympy.zeros(3, 1) and (centered.T * centered).rank() >= 2)
     velocities = [list(pitch * omega + omega.cross(sympy.Matrix(row) - axis_point))
                   for row in points]
-    w = exact_omega(points, velocities)
+    # The property is the algebra's, not the clock's: no wall-clock budget (on a loaded
+    # machine the default 2 s ran out and gave None; the budget has tests of its own).
+    w = exact_omega(points, velocities, time_budget=math.inf)
     assert w is not None
     assert all(radical_form(x - y) == 0 for x, y in zip(w, omega, strict=True))
-    screw = exact_screw(points, velocities, w)
+    screw = exact_screw(points, velocities, w, time_budget=math.inf)
     assert screw is not None
     assert radical_form(screw["pitch"] - pitch) == 0
     # the point lies on the axis (a − p₀ ∥ ω) and is perpendicular to it
