@@ -11,6 +11,11 @@ Usage::
     python app.py [--host 127.0.0.1] [--port 8080] [--preset example-8.2.1c]
 
 then open the printed URL. Every browser tab is its own session (its own data and scene).
+
+A large class: ``python app.py --workers N [--port 8081]`` starts N such processes on ports
+8081 … 8080 + N and supervises them (:mod:`scenes.workers`); nginx in front spreads the tabs
+over them (``python app.py --workers N --nginx-conf`` prints its configuration,
+:mod:`scenes.nginx`; ``deploy/nginx.conf`` is the one for two workers).
 """
 
 from __future__ import annotations
@@ -27,8 +32,11 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from scenes.nginx import DEFAULT_FIRST_WORKER_PORT, DEFAULT_PROXY_PORT
+
 ROOT = Path(__file__).resolve().parent
 STYLE = ROOT / "static" / "style.css"
+SINGLE_PORT = 8080
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -39,11 +47,26 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to listen on (default: 127.0.0.1, this machine only; "
                              "0.0.0.0 for every IPv4 interface (a class), :: for every IPv6 one)")
-    parser.add_argument("--port", type=int, default=8080, help="TCP port (default: 8080)")
+    parser.add_argument("--port", type=int, default=None,
+                        help=f"TCP port (default: {SINGLE_PORT}); with --workers the first "
+                             f"worker's port (default: {DEFAULT_FIRST_WORKER_PORT})")
     parser.add_argument("--preset", default=None, metavar="ID",
                         help="preset a new browser tab opens on (default: the first one), "
                              "e.g. example-8.2.1c")
-    return parser.parse_args(argv)
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="start N app processes on consecutive ports from --port, "
+                             "restart any that crashes, stop them all on Ctrl+C; put nginx "
+                             "in front (see --nginx-conf)")
+    parser.add_argument("--nginx-conf", action="store_true",
+                        help="with --workers: print nginx's configuration for those workers "
+                             "and exit")
+    parser.add_argument("--proxy-port", type=int, default=DEFAULT_PROXY_PORT,
+                        help=f"with --nginx-conf: the port nginx listens on, the one students "
+                             f"open (default: {DEFAULT_PROXY_PORT})")
+    args = parser.parse_args(argv)
+    if args.port is None:
+        args.port = SINGLE_PORT if args.workers is None else DEFAULT_FIRST_WORKER_PORT
+    return args
 
 
 def _fail(message: str) -> int:
@@ -63,6 +86,31 @@ def _port_free(host: str, port: int) -> bool:
     return True
 
 
+def _print_nginx_conf(args: argparse.Namespace) -> int:
+    from scenes.nginx import site_config, worker_ports
+
+    if args.workers is None:
+        return _fail("--nginx-conf needs --workers N (the workers nginx spreads the tabs over)")
+    try:
+        print(site_config(worker_ports(args.port, args.workers), args.proxy_port,
+                          host=args.host), end="", flush=True)
+    except ValueError as exc:
+        return _fail(str(exc))
+    return 0
+
+
+def _run_workers(args: argparse.Namespace, ports: list[int]) -> int:
+    """``--workers N``: this process supervises N plain app processes (scenes.workers)."""
+    from scenes.workers import launcher_banner, run_workers, worker_command
+
+    if args.proxy_port in ports:
+        return _fail(f"--proxy-port {args.proxy_port} is one of the workers' ports "
+                     f"({ports[0]}–{ports[-1]}): choose other ports")
+    command = worker_command(str(Path(__file__).resolve()), args.host, args.preset)
+    return run_workers(command, ports, host=args.host,
+                       banner=launcher_banner(ports, args.host, args.proxy_port))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the server until interrupted. Returns the process exit status."""
     args = parse_args(argv)
@@ -71,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
                      "0.0.0.0 (every IPv4 interface)")
     if not 0 < args.port < 65536:
         return _fail(f"--port must be between 1 and 65535, got {args.port}")
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers must be at least 1, got {args.workers}")
+    if args.nginx_conf:
+        return _print_nginx_conf(args)
 
     try:
         from scenes.presets import load_presets
@@ -83,12 +135,20 @@ def main(argv: list[str] | None = None) -> int:
     if args.preset is not None and args.preset not in presets:
         return _fail(f"unknown preset {args.preset!r}; known: {', '.join(presets)}")
 
-    try:
-        if not _port_free(args.host, args.port):
-            return _fail(f"port {args.port} on {args.host} is already in use "
-                         "(choose another with --port)")
-    except OSError as exc:  # e.g. an unknown host name
-        return _fail(f"cannot listen on {args.host}:{args.port}: {exc}")
+    ports = [args.port] if args.workers is None else list(
+        range(args.port, args.port + args.workers))
+    if ports[-1] > 65535:
+        return _fail(f"--port {args.port} with --workers {args.workers} needs ports up to "
+                     f"{ports[-1]}, past 65535")
+    for port in ports:
+        try:
+            if not _port_free(args.host, port):
+                return _fail(f"port {port} on {args.host} is already in use "
+                             "(choose another with --port)")
+        except OSError as exc:  # e.g. an unknown host name
+            return _fail(f"cannot listen on {args.host}:{port}: {exc}")
+    if args.workers is not None:
+        return _run_workers(args, ports)
 
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())  # a clean stop, like Ctrl+C
