@@ -377,6 +377,14 @@ class ViserClient:
             self._reader = None
 
     @property
+    def handshake_headers(self) -> dict[str, str]:
+        """The headers of the answer to the websocket handshake (a proxy's included, e.g.
+        nginx's ``X-K8-Worker``); empty before :meth:`connect`."""
+        if self._ws is None or self._ws.response is None:
+            return {}
+        return {k: v for k, v in self._ws.response.headers.raw_items()}
+
+    @property
     def is_open(self) -> bool:
         return self._ws is not None and self._reader is not None and not self._reader.done()
 

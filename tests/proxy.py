@@ -2,15 +2,14 @@
 the foreground (never the system service), stopped by its PID; and, from ``/proc``, how many
 connections a process holds (which worker serves how many tabs).
 
-A missing nginx is an error that says what to install (:data:`INSTALL_HINT`): the tests fail
-with it, they never skip.
+nginx is found by :func:`tests.nginx.find_nginx`; a missing one is an error that says what to
+install: the tests fail with it, they never skip.
 """
 
 from __future__ import annotations
 
 import os
 import re
-import shutil
 import socket
 import subprocess
 import sys
@@ -21,34 +20,7 @@ from pathlib import Path
 
 from scenes.nginx import site_config, standalone_config
 from tests.conftest import ROOT, free_port
-
-ENV_VAR = "K8_NGINX"
-DEBIAN_NGINX = Path("/usr/sbin/nginx")
-INSTALL_HINT = ("install Debian's nginx (`apt-get install -y nginx`, as root; the tests run "
-                "their own nginx on loopback, not the system service) or set "
-                f"{ENV_VAR}=/path/to/nginx")
-
-
-class NginxNotFound(RuntimeError):
-    """No nginx binary where :func:`find_nginx` looks."""
-
-
-def find_nginx(env: dict[str, str] | None = None, fallback: Path = DEBIAN_NGINX) -> str:
-    """``$K8_NGINX``, else ``nginx`` on the PATH, else Debian's ``/usr/sbin/nginx`` (not on
-    a normal user's PATH)."""
-    env = dict(os.environ) if env is None else env
-    given = env.get(ENV_VAR)
-    if given:
-        if Path(given).is_file() and os.access(given, os.X_OK):
-            return given
-        raise NginxNotFound(f"{ENV_VAR}={given} is not an executable file; {INSTALL_HINT}")
-    found = shutil.which("nginx", path=env.get("PATH", ""))
-    if found:
-        return found
-    if fallback.is_file() and os.access(fallback, os.X_OK):
-        return str(fallback)
-    raise NginxNotFound(f"nginx not found (looked at ${ENV_VAR}, the PATH and {fallback}); "
-                        f"{INSTALL_HINT}")
+from tests.nginx import find_nginx
 
 
 def _port_free(port: int) -> bool:
@@ -69,6 +41,19 @@ def free_ports(n: int, tries: int = 200) -> int:
     raise RuntimeError(f"found no {n} consecutive free ports on 127.0.0.1")
 
 
+def terminate(proc: subprocess.Popen[bytes], timeout: float) -> int:
+    """SIGTERM ``proc`` (by its PID), SIGKILL if it is still there after ``timeout`` s;
+    returns its exit status."""
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+    return int(proc.returncode)
+
+
 @dataclass
 class Nginx:
     """A running nginx (master process in the foreground) and its scratch directory."""
@@ -87,13 +72,7 @@ class Nginx:
 
     def stop(self) -> None:
         """SIGTERM (nginx's fast shutdown) to the master by its PID, SIGKILL if it hangs."""
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
+        terminate(self.proc, 10.0)
 
 
 def start_nginx(worker_ports: list[int], *, port: int | None = None,
@@ -210,14 +189,7 @@ class Launcher:
 
     def stop(self, timeout: float = 30.0) -> int:
         """SIGTERM the launcher (by its PID) and wait; returns its exit status."""
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        return int(self.proc.returncode)
+        return terminate(self.proc, timeout)
 
 
 def start_launcher(workers: int, *extra: str, timeout: float = 120.0,
