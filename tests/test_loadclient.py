@@ -116,8 +116,7 @@ def test_client_sees_the_default_presets_handles_fields_and_verdict(app_server: 
             assert [g.rsplit("/", 1)[1] for g in client.model.gizmos()] == [
                 str(i) for i in range(n)]
             # Every handle sits at the tip of its velocity arrow (drag mode "velocities").
-            tips = [segs[0, 1] for name, segs in sorted(client.model.arrows().items())
-                    if "/vec/" in name]
+            tips = client.model.velocity_arrows()[:n, 1]
             for i in range(n):
                 pos = client.gizmo_position(client.model.gizmo(i))
                 assert np.allclose(pos, tips[i], atol=1e-6), (i, pos, tips[i])
@@ -146,8 +145,8 @@ def test_client_drag_changes_arrow_field_and_results_then_disconnects(
             poses = [tip + np.array([0.0, 0.0, lift * k / 3]) for k in (1, 2, 3)]
             probe = await drag(client, gizmo, poses)
             assert len(probe.latencies) == len(poses) and probe.unanswered == 0
-            arrow = client.model.arrows()[gizmo.replace("/gizmo/", "/vec/")]
-            assert np.allclose(arrow[0, 1], poses[-1], atol=1e-5)
+            arrow = client.model.velocity_arrows()[0]
+            assert np.allclose(arrow[1], poses[-1], atol=1e-5)
             after = client.model.results_html
             assert after != before
             # The server rewrote the field from the handle: ṗ1 = (tip - p1) / scale.
