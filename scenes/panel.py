@@ -5,16 +5,18 @@ The panel holds the GUI handles and nothing else: its HTML comes from :mod:`scen
 goes out through :class:`PanelCallbacks` (the panel never sees the session).
 
 Feedback loop: assigning ``handle.value`` from the server runs that handle's ``on_update``
-callbacks at once, in the same thread, with ``event.client = None``; those are ignored here
-(``quiet`` and the ``client is None`` checks), so the server can keep the fields in step
-with the drag handles without re-entering the session.
+callbacks at once (an async one is scheduled on the event loop), with ``event.client =
+None``; those are ignored here, so the server can keep the fields in step with the drag
+handles without re-entering the session.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Coroutine, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -56,8 +58,8 @@ DATA_HELP_HTML = (
 class PanelCallbacks:
     """What the student did in the panel, reported to whoever owns the panel (the session).
 
-    Called from viser's thread pool, only for the student's own actions (never for the
-    server's assignments).
+    Called on viser's event loop, in the order the student acted, only for the student's own
+    actions (never for the server's assignments): they must only record and return.
     """
 
     preset_chosen: Callable[[str], object]
@@ -70,6 +72,13 @@ class PanelCallbacks:
     """The "Show p̈, ω̇" checkbox."""
     field_edited: Callable[[str, int, str], object]
     """(kind, point index, the field's whole text) after the student edited a data field."""
+
+
+CROSSING = 2.0
+"""Seconds within which a write by the panel and a student's edit of the same field may cross
+on the way (the server's queue under load, the network, the browser): the student's text is
+then sent back once applied (:meth:`Panel.update`). Outside it the browser already showed the
+panel's write before the student typed, and nothing is sent back."""
 
 
 def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
@@ -96,7 +105,6 @@ class Panel:
                  callbacks: PanelCallbacks, *, css: str = "") -> None:
         self.gui = gui = client.gui
         self.callbacks = callbacks
-        self._quiet = 0
         self.units = Units(None)
         self.option_to_id = {preset_option(p): pid for pid, p in presets.items()}
         self.id_to_option = {pid: opt for opt, pid in self.option_to_id.items()}
@@ -135,53 +143,73 @@ class Panel:
             self.errors = gui.add_html("")
         self.fields: dict[FieldKey, viser.GuiTextHandle] = {}
         self._field_labels: dict[FieldKey, str] = {}
+        self._field_lock = threading.Lock()
+        """Guards the three below: the student's edits (event loop) and the session's worker
+        (a pool thread) both note what a field shows."""
         self._field_text: dict[FieldKey, str] = {}
-        """The state's text of each field when the panel last wrote it (what changed since)."""
+        """What each field shows in the browser as far as the server knows: the text the panel
+        last wrote, or the student's latest edit (never sent back: the browser has it)."""
+        self._field_typed: dict[FieldKey, deque[str]] = {}
+        """The student's latest edits of each field since the panel last wrote it: applied,
+        they are not written back (the browser shows them, or a newer edit is on its way)."""
+        self._field_written: dict[FieldKey, float] = {}
+        """When the panel last wrote each field (``time.monotonic()``)."""
+        self._field_echo: set[FieldKey] = set()
+        """Fields the student edited within :data:`CROSSING` of a write by the panel: the
+        write may have reached the browser after the student's typing and replaced it there,
+        so the student's text is sent back once it is applied."""
         self._field_marked: dict[FieldKey, bool] = {}
         self._errors_html = ""
         self._show_acc_sent: bool | None = None
 
-    @contextmanager
-    def quiet(self) -> Iterator[None]:
-        """Server-side assignments inside: their on_update callbacks are ignored."""
-        self._quiet += 1
-        try:
-            yield
-        finally:
-            self._quiet -= 1
+    # ---- callbacks (viser's event loop) -------------------------------------------------
+    #
+    # async: viser awaits them on its event loop as each message arrives, so they read the
+    # value the student just sent and hand it over in arrival order (the session only records
+    # it). Plain callbacks would wait in viser's thread pool, in any order, and read the
+    # handle's value after the session's worker may have overwritten it (a value typed right
+    # after releasing a handle was then lost under load).
 
-    # ---- callbacks (viser thread pool) -------------------------------------------------
+    @staticmethod
+    def _from_user(event: Any) -> bool:
+        return getattr(event, "client", None) is not None
 
-    def _from_user(self, event: Any) -> bool:
-        return self._quiet == 0 and getattr(event, "client", None) is not None
-
-    def _on_preset(self, event: Any) -> None:
+    async def _on_preset(self, event: Any) -> None:
         if not self._from_user(event):
             return
         pid = self.option_to_id.get(self.preset.value)
         if pid is not None:
             self.callbacks.preset_chosen(pid)
 
-    def _on_reset(self, event: Any) -> None:
-        if event.client is None:
+    async def _on_reset(self, event: Any) -> None:
+        if not self._from_user(event):
             return
         self.callbacks.reset()
 
-    def _on_drag(self, event: Any) -> None:
+    async def _on_drag(self, event: Any) -> None:
         if not self._from_user(event):
             return
         self.callbacks.drag_mode_chosen(self.drag.value)
 
-    def _on_show_acc(self, event: Any) -> None:
+    async def _on_show_acc(self, event: Any) -> None:
         if not self._from_user(event):
             return
         self.callbacks.show_accelerations(self.show_acc.value)
 
-    def _field_callback(self, kind: str, index: int) -> Callable[[Any], None]:
-        def callback(event: Any) -> None:
+    def _field_callback(self, kind: str, index: int) -> Callable[[Any], Coroutine[Any, Any, None]]:
+        key = (kind, index)
+
+        async def callback(event: Any) -> None:
             if not self._from_user(event):
                 return
-            self.callbacks.field_edited(kind, index, event.target.value)
+            text = event.target.value
+            with self._field_lock:
+                if self.fields.get(key) is event.target:  # not a removed preset's field
+                    if time.monotonic() - self._field_written.get(key, -CROSSING) < CROSSING:
+                        self._field_echo.add(key)
+                    self._field_text[key] = text
+                    self._field_typed.setdefault(key, deque(maxlen=16)).append(text)
+            self.callbacks.field_edited(kind, index, text)
 
         return callback
 
@@ -192,67 +220,81 @@ class Panel:
         """Show ``preset``: its text, and one text field per vector of its data."""
         gui = self.gui
         self.units = Units(preset)
-        with self.quiet():
-            set_value(self.preset, self.id_to_option[preset.id])
-            self.drag.options = tuple(drag_modes)
-            set_value(self.drag, drag_mode)
-            self.show_acc.visible = "accelerations" in state.vectors
-            set_value(self.show_acc, show_accelerations)
-            self.about.content = about_html(preset)
-            self.errors.content = self._errors_html = ""
-            self._show_acc_sent = show_accelerations
-            for handle in self.fields.values():
-                handle.remove()
+        set_value(self.preset, self.id_to_option[preset.id])
+        self.drag.options = tuple(drag_modes)
+        set_value(self.drag, drag_mode)
+        self.show_acc.visible = "accelerations" in state.vectors
+        set_value(self.show_acc, show_accelerations)
+        self.about.content = about_html(preset)
+        self.errors.content = self._errors_html = ""
+        self._show_acc_sent = show_accelerations
+        for handle in self.fields.values():
+            handle.remove()
+        with self._field_lock:
             self.fields = {}
-            self._field_labels = {}
             self._field_text = {}
-            self._field_marked = {}
-            with self.data_folder:
-                for kind in state.vectors:
-                    for i, entry in enumerate(state.vectors[kind]):
-                        label = field_label(kind, state.labels[i])
-                        handle = gui.add_text(
-                            label, initial_value=entry.text,
-                            hint=f"{FIELD_SYMBOLS[kind][1]} of {state.labels[i]}: x, y, z")
-                        handle.on_update(self._field_callback(kind, i))
+            self._field_typed = {}
+            self._field_written = {}
+            self._field_echo = set()
+        self._field_labels = {}
+        self._field_marked = {}
+        with self.data_folder:
+            for kind in state.vectors:
+                for i, entry in enumerate(state.vectors[kind]):
+                    label = field_label(kind, state.labels[i])
+                    handle = gui.add_text(
+                        label, initial_value=entry.text,
+                        hint=f"{FIELD_SYMBOLS[kind][1]} of {state.labels[i]}: x, y, z")
+                    handle.on_update(self._field_callback(kind, i))
+                    with self._field_lock:
                         self.fields[(kind, i)] = handle
-                        self._field_labels[(kind, i)] = label
                         self._field_text[(kind, i)] = entry.text
+                    self._field_labels[(kind, i)] = label
 
     # ---- per event ----------------------------------------------------------------------
 
     def show_field_errors(self, errors: Mapping[FieldKey, ExpressionError],
                           labels: Sequence[str]) -> None:
         """Mark the bad fields (label gets "⚠") and say what is wrong; results untouched."""
-        with self.quiet():
-            for key, handle in self.fields.items():
-                marked = key in errors
-                if self._field_marked.get(key, False) != marked:
-                    base = self._field_labels[key]
-                    handle.label = f"{base} ⚠" if marked else base
-                    self._field_marked[key] = marked
-            html = errors_html(errors, labels)
-            if html != self._errors_html:
-                self.errors.content = self._errors_html = html
+        for key, handle in self.fields.items():
+            marked = key in errors
+            if self._field_marked.get(key, False) != marked:
+                base = self._field_labels[key]
+                handle.label = f"{base} ⚠" if marked else base
+                self._field_marked[key] = marked
+        html = errors_html(errors, labels)
+        if html != self._errors_html:
+            self.errors.content = self._errors_html = html
 
     def update(self, frame: Frame) -> None:
         """Show ``frame``: fields whose data changed (a drag), the checkbox, the results
         blocks whose text changed; nothing the browser already shows is sent again."""
         state = frame.state
-        with self.quiet():
-            for key, handle in self.fields.items():
+        for key, handle in list(self.fields.items()):
+            kind, i = key
+            with self._field_lock:
+                latest = handle.value  # the student's latest edit, or the panel's last write
+                if key in self._field_echo and (key in frame.errors
+                                                or state.vectors[kind][i].text == latest):
+                    # The student's text is applied (or refused): make sure the browser
+                    # shows it, not the panel's write that crossed it.
+                    self._field_echo.discard(key)
+                    handle._queue_update("value", latest)  # viser skips an equal assignment
+                    continue
                 if key in frame.errors:
                     continue  # keep the student's bad text in place to fix it
-                kind, i = key
                 text = state.vectors[kind][i].text
-                if text != self._field_text.get(key):
+                if text != self._field_text.get(key) and text not in self._field_typed.get(
+                        key, ()):
                     set_value(handle, text)
                     self._field_text[key] = text
-            if frame.show_accelerations != self._show_acc_sent:
-                set_value(self.show_acc, frame.show_accelerations)
-                self._show_acc_sent = frame.show_accelerations
-            self._show_blocks(results_blocks(frame.results, self.units, frame.exact,
-                                             frame.exact_pending))
+                    self._field_typed.pop(key, None)
+                    self._field_written[key] = time.monotonic()
+        if frame.show_accelerations != self._show_acc_sent:
+            set_value(self.show_acc, frame.show_accelerations)
+            self._show_acc_sent = frame.show_accelerations
+        self._show_blocks(results_blocks(frame.results, self.units, frame.exact,
+                                         frame.exact_pending))
         self.show_field_errors(frame.errors, state.labels)
 
     def _show_blocks(self, blocks: Sequence[tuple[str, str]]) -> None:

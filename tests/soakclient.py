@@ -222,6 +222,20 @@ class Student:
         main = [lab for lab in self.text_fields() if lab[:1] in MAIN_SYMBOLS]
         return main[index] if 0 <= index < len(main) else None
 
+    def handle_arrow(self, index: int) -> np.ndarray | None:
+        """The velocity arrow (2, 3) of point ``index`` (the handle's, in drag mode
+        "velocities"): the app's is segment ``index`` of its batched ``…_arrows`` node, the
+        minimal app's its own node ``…/vec/<index>``; None if there is none."""
+        arrows = self.model.arrows()
+        own = arrows.get(self.model.gizmo(index).replace("/gizmo/", "/vec/"))
+        if own is not None:
+            return own[0]
+        try:
+            batch = self.model.velocity_arrows()
+        except KeyError:
+            return None
+        return batch[index] if 0 <= index < len(batch) else None
+
     def field_value(self, label: str) -> str:
         return str(self.model.gui_by_label(label)[1].value)
 
@@ -238,9 +252,9 @@ class Student:
         gizmo = self.model.gizmo(index)
         base = client.gizmo_position(gizmo)
         radius = 0.1
-        arrow = self.model.arrows().get(gizmo.replace("/gizmo/", "/vec/"))
+        arrow = self.handle_arrow(index)
         if arrow is not None:  # a quarter of the handle's arrow
-            radius = max(1e-3, 0.25 * float(np.linalg.norm(arrow[0, 1] - arrow[0, 0])))
+            radius = max(1e-3, 0.25 * float(np.linalg.norm(arrow[1] - arrow[0])))
         probe = DragProbe(self.model)
         client.add_listener(probe.on_frame)
         phase = self.rng.uniform(0, 1000)
@@ -378,10 +392,12 @@ class Student:
         main = self.main_field(0)
         if main is None:
             return
-        arrow = self.model.gizmo(0).replace("/gizmo/", "/vec/")  # the handle's arrow
 
-        def tip() -> np.ndarray:
-            return self.model.arrows()[arrow][0, 1]
+        def tip() -> np.ndarray:  # of the handle's arrow
+            arrow = self.handle_arrow(0)
+            if arrow is None:
+                raise KeyError("the first handle has no velocity arrow")
+            return arrow[1]
 
         first = np.array([0.5, 0.25, -0.125])
         before = tip()
@@ -393,7 +409,8 @@ class Student:
             f.unanswered.append(f"student {self.cid}: {exc}")
             return
         await client.wait_quiet(0.5, timeout)
-        seg = self.model.arrows()[arrow][0]
+        seg = self.handle_arrow(0)
+        assert seg is not None
         scale = float(np.linalg.norm(seg[1] - seg[0]) / np.linalg.norm(first))
         typed = self.valid_text()
         values = np.array([float(np.sqrt(2) / 4) if "sqrt" in x else float(x)
@@ -405,12 +422,27 @@ class Student:
         def near(a: np.ndarray, b: np.ndarray) -> bool:
             return bool(np.allclose(a, b, rtol=1e-4, atol=1e-6 * max(scale, 1e-9)))
 
-        try:  # the server has applied one of the two (then give the other time to come)
-            await client.wait_for(lambda: near(tip(), want) or near(tip(), released),
-                                  timeout, "the arrow to follow the release or the value")
-        except TimeoutError as exc:
-            f.unanswered.append(f"student {self.cid}: {exc}")
-            return
+        # Until the server has applied one of the two, or has answered and gone quiet: an
+        # app without "latest wins" (the minimal app: its pool threads take the session's
+        # lock in any order) may end on an earlier pose, which is a wrong final state (in
+        # ``lost``, below), not a tab that stopped answering (step 2 checked that).
+        sent = client.traffic.frames
+        deadline = time.perf_counter() + timeout
+        while not (near(tip(), want) or near(tip(), released)):
+            if not client.is_open:
+                f.unanswered.append(f"student {self.cid}: closed during the final race check")
+                return
+            settled = (client.traffic.frames > sent
+                       and time.perf_counter() - client.traffic.last_frame >= 2.0)
+            if settled:
+                break
+            if time.perf_counter() > deadline:
+                if client.traffic.frames == sent:
+                    f.unanswered.append(f"student {self.cid}: no reply within {timeout:g} s "
+                                        "to a release and a typed value")
+                    return
+                break
+            await asyncio.sleep(0.05)
         await client.wait_quiet(2.0, timeout)
         shown = self.field_value(main)
         if shown != typed or not near(tip(), want):
