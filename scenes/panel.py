@@ -280,6 +280,7 @@ class Panel:
                     # shows it, not the panel's write that crossed it.
                     self._field_echo.discard(key)
                     handle._queue_update("value", latest)  # viser skips an equal assignment
+                    self._field_written[key] = time.monotonic()  # a write an edit may cross
                     continue
                 if key in frame.errors:
                     continue  # keep the student's bad text in place to fix it
@@ -289,6 +290,7 @@ class Panel:
                     set_value(handle, text)
                     self._field_text[key] = text
                     self._field_typed.pop(key, None)
+                    self._field_echo.discard(key)  # this write replaces the student's text
                     self._field_written[key] = time.monotonic()
         if frame.show_accelerations != self._show_acc_sent:
             set_value(self.show_acc, frame.show_accelerations)

@@ -210,3 +210,21 @@ def test_an_earlier_edit_applied_late_is_not_written_over_a_newer_one(
     errors = {key: ExpressionError("component 1: '<' is not allowed", bad, 0)}
     p.update(Frame(compute(first, None), errors=errors))
     assert sent == [] and handle.value == bad and handle.label.endswith("⚠")
+
+
+def test_an_edit_crossing_the_echo_of_an_earlier_one_is_sent_back_too(
+        panel: tuple[Panel, Recorder], monkeypatch: pytest.MonkeyPatch) -> None:
+    """The echo of a refused text is a write as well: a newer edit that crossed it is sent
+    back once applied (else the browser ends showing the refused text)."""
+    p, _ = panel
+    key, state = ("velocities", 0), state_from_preset(PRESETS[PID])
+    handle, uuid = p.fields[key], p.fields[key]._impl.uuid
+    sent = _sent_values(p, monkeypatch)
+    p.update(Frame(compute(_with_text(state, key, "0.5, 1, 0.25"), None)))
+    bad = "nan, inf, 1"
+    student(handle, bad)  # crosses the write above
+    errors = {key: ExpressionError("component 1: not a finite number", bad, 0)}
+    p.update(Frame(compute(_with_text(state, key, "0.5, 1, 0.25"), None), errors=errors))
+    student(handle, "1, 2, 3")  # crosses the echo of the refused text
+    p.update(Frame(compute(_with_text(state, key, "1, 2, 3"), None)))
+    assert sent == [(uuid, "0.5, 1, 0.25"), (uuid, bad), (uuid, "1, 2, 3")]
