@@ -44,8 +44,11 @@ def parse_vector_with(text: str, where: str, component: Callable[[str], T]) -> l
         start = offset + len(piece) - len(piece.lstrip())
         body = piece.strip()
         if not body:
-            raise ExpressionError(f"component {k + 1} is empty", text=text, position=offset,
-                                  where=where)
+            # The offending character: the first of the blank piece, else (an empty last
+            # component, "1, 2,") the comma before it.
+            at = offset if offset < len(text) else max(len(text) - 1, 0)
+            raise ExpressionError(f"component {k + 1} is empty", text=text,
+                                  position=at if text else None, where=where)
         try:
             out.append(component(body))
         except ExpressionError as exc:

@@ -515,6 +515,7 @@ def test_vector_text_refuses_a_non_string() -> None:
 
 @settings(max_examples=300)
 @given(text=st.text(alphabet=",()[] 0123456789.+-*/^xπ√", max_size=40))
+@example(text="0,0,")  # an empty last component: the comma before it, not past the end
 def test_vector_text_raises_only_expression_errors_pointing_inside_the_field(text: str) -> None:
     try:
         floats, _ = parse_vector_text(text, "v")
