@@ -8,7 +8,7 @@ speed.
 
 Usage::
 
-    python app.py [--host 127.0.0.1] [--port 8080] [--preset example-8.2.1c]
+    python app.py [--host 127.0.0.1] [--port 8080] [--preset example-8.2.1c] [--present]
 
 then open the printed URL. Every browser tab is its own session (its own data and scene).
 """
@@ -44,6 +44,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--preset", default=None, metavar="ID",
                         help="preset a new browser tab opens on (default: the first one), "
                              "e.g. example-8.2.1c")
+    parser.add_argument("--present", action="store_true",
+                        help="open every tab in presentation mode (large text and figure, "
+                             "for a projector); the panel can switch it off")
     return parser.parse_args(argv)
 
 
@@ -123,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
 
     @server.on_client_connect
     def _connect(client: Any) -> None:
-        session = Session(client, presets, args.preset, css=css)
+        session = Session(client, presets, args.preset, css=css, present=args.present)
         with sessions_lock:
             left = client.client_id in departed
             departed.discard(client.client_id)

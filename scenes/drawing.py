@@ -20,31 +20,94 @@ if TYPE_CHECKING:
 
 Color = tuple[int, int, int]
 
-# Okabe–Ito palette.
+# Okabe–Ito palette, as the scene shows it (the legend's swatches are these colours).
 BLUE = (0, 114, 178)          # velocities, moments
-ORANGE = (230, 159, 0)        # ω, the ISA, the force and its line of action
-VERMILLION = (213, 94, 0)     # disagreement (incompatible pairs)
+ORANGE = (221, 149, 24)       # ω, the ISA, the force and its line of action
+VERMILLION = (211, 94, 8)     # disagreement (incompatible pairs)
 GREEN = (0, 158, 115)         # minimum-speed set / minimum moment
 SKY = (86, 180, 233)          # accelerations, ω̇
 PURPLE = (204, 121, 167)      # best rigid fit (least squares) style
 GREY = (64, 64, 64)           # points
 BODY = (150, 170, 190)
+BLACK = (0, 0, 0)
+"""Okabe–Ito's orange (230, 159, 0) and vermillion (213, 94, 0) cannot be rendered on a mesh
+by the browser's tone mapping (it desaturates them): ORANGE and VERMILLION are the nearest
+colours it can show (27 and 9 RGB units away), used for the meshes, the lines and the legend
+alike, so that what the legend names is what is seen."""
 
-ARROW_BASE = {
-    BLUE: (0, 92, 145),
-    SKY: (60, 150, 205),
-    ORANGE: (215, 140, 0),
-    VERMILLION: (213, 94, 0),
-    GREEN: (0, 128, 94),
-    PURPLE: (185, 95, 148),
+AMBIENT_INTENSITY = 3.83
+"""The scene is lit by one ambient light of this intensity (no directional lights, no
+environment map): every mesh is drawn flat, in one colour whatever its orientation, so that
+the colour on screen is a function of the mesh's colour alone (:func:`rendered`)."""
+EXPOSURE = 0.3135 * AMBIENT_INTENSITY
+"""The linear factor between a mesh's colour and the light that reaches the tone mapper
+(fitted to screenshots of viser 1.1.1 in chromium: 0.3126 at intensity 1, 0.314 at π)."""
+
+_ACES_IN = np.array([[0.59719, 0.35458, 0.04823], [0.07600, 0.90834, 0.01566],
+                     [0.02840, 0.13383, 0.83777]])
+_ACES_OUT = np.array([[1.60475, -0.53108, -0.07367], [-0.10208, 1.10813, -0.00605],
+                      [-0.00327, -0.07276, 1.07602]])
+
+
+def rendered(base: Color, exposure: float = EXPOSURE) -> Color:
+    """The colour a mesh of colour ``base`` shows on screen under the scene's flat light.
+
+    viser hands a mesh's 8-bit colour to three.js as linear values (no sRGB decoding); the
+    renderer applies three.js's ACES filmic tone mapping and encodes sRGB. Lines and labels
+    are not tone mapped: they show their colour as given.
+    """
+    x = exposure * np.asarray(base, float) / 255.0 / 0.6
+    v = _ACES_IN @ x
+    v = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081)
+    lin = np.clip(_ACES_OUT @ v, 0.0, 1.0)
+    srgb = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
+    r, g, b = (int(round(255 * float(c))) for c in srgb)
+    return (r, g, b)
+
+
+MESH_BASE = {
+    BLUE: (0, 32, 82),
+    ORANGE: (149, 48, 0),
+    VERMILLION: (120, 21, 0),
+    GREEN: (0, 59, 31),
+    SKY: (3, 79, 255),
+    PURPLE: (113, 32, 67),
+    GREY: (14, 14, 14),
+    BODY: (49, 69, 97),
+    BLACK: (0, 0, 0),
 }
-"""Arrows are lit in the browser and look paler than their base colour: these base colours
-make them read as the palette colour (the warning colour stays at full strength)."""
+"""The colour a mesh (arrow, ball, box) is given to show each palette colour: ``rendered(
+MESH_BASE[c])`` is within 3 RGB units of ``c`` (solved once with :func:`rendered`, tested)."""
 
 
 def shade(color: Color) -> Color:
-    """The base colour an arrow of palette colour ``color`` is given (see ARROW_BASE)."""
-    return ARROW_BASE.get(color, color)
+    """The colour a mesh is given so that it shows the palette colour ``color``."""
+    return MESH_BASE.get(color, color)
+
+
+PRESENT_LABELS = 1.8
+"""Presentation mode: every scene label this many times its normal size (the smallest,
+0.85, becomes 1.53, i.e. 18.4 px: viser draws a label 12 CSS px high per unit of
+``font_screen_scale``)."""
+LABEL_EM_PX = 12.0
+"""Height in CSS px of a scene label at ``font_screen_scale`` 1 (viser 1.1.1)."""
+PRESENT_THICKNESS = 1.6
+"""Presentation mode: arrows and lines this many times thicker."""
+GIZMO_FRACTION = 0.09
+"""A drag handle's axis arrows are this fraction of the body size long (normal mode)."""
+GIZMO_PRESENT = 1.3
+GIZMO_LINE = 2.5
+GIZMO_LINE_PRESENT = 4.0
+
+
+def label_scale(scale: float, present: bool) -> float:
+    """The ``font_screen_scale`` of a label of normal scale ``scale``."""
+    return scale * PRESENT_LABELS if present else scale
+
+
+def gizmo_scale(size: float, present: bool) -> float:
+    """The ``scale`` of a drag handle for a body of ``size``."""
+    return GIZMO_FRACTION * size * (GIZMO_PRESENT if present else 1.0)
 
 
 class ArrowStyle(TypedDict):

@@ -53,6 +53,14 @@ DATA_HELP_HTML = (
     "<code>(4-sqrt(2))/4</code>, <code>pi</code>.</div>")
 
 
+PRESENT_MARKER = '<span class="k8-present" hidden></span>'
+"""While this element is in the page, presentation mode's rules of static/style.css apply
+(they are scoped with ``body:has(.k8-present)``)."""
+PRESENT_WIDTH_PX = 640
+NORMAL_WIDTH_PX = 384
+"""The panel's width in presentation mode and normally (viser's "large", 24 em)."""
+
+
 @dataclass(frozen=True)
 class PanelCallbacks:
     """What the student did in the panel, reported to whoever owns the panel (the session).
@@ -71,6 +79,10 @@ class PanelCallbacks:
     """The "Show p̈, ω̇" checkbox."""
     field_edited: Callable[[str, int, str], object]
     """(kind, point index, the field's whole text) after the student edited a data field."""
+    presentation: Callable[[bool], object] | None = None
+    """The "Presentation mode" checkbox (large text and figure for a projector)."""
+    show_handles: Callable[[bool], object] | None = None
+    """The "Show drag handles" checkbox."""
 
 
 def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
@@ -94,7 +106,7 @@ class Panel:
     """GUI handles of one client, created once (preset-independent part) and per preset."""
 
     def __init__(self, client: viser.ClientHandle, presets: Mapping[str, Preset],
-                 callbacks: PanelCallbacks, *, css: str = "") -> None:
+                 callbacks: PanelCallbacks, *, css: str = "", present: bool = False) -> None:
         self.gui = gui = client.gui
         self.callbacks = callbacks
         self._quiet = 0
@@ -123,6 +135,15 @@ class Panel:
         self.show_acc = gui.add_checkbox("Show p̈, ω̇", initial_value=False,
                                          hint="Acceleration arrows and the angular acceleration")
         self.show_acc.on_update(self._on_show_acc)
+        self.show_handles = gui.add_checkbox("Show drag handles", initial_value=True,
+                                             hint="The handles at the arrow tips")
+        self.show_handles.on_update(self._on_flag(self.show_handles, callbacks.show_handles))
+        self.present = gui.add_checkbox("Presentation mode", initial_value=present,
+                                        hint="Large text, thick arrows: for a projector")
+        self.present.on_update(self._on_flag(self.present, callbacks.presentation))
+        # Presentation mode's CSS (static/style.css) applies while this marker is in the page.
+        self.present_marker = gui.add_html("")
+        self.set_presentation(present)
         self.legend = gui.add_html(LEGEND_HTML)
         # The results: one HTML element per block of results_blocks(), created the first
         # time the block has something to say, emptied when it has nothing (an update sends
@@ -177,6 +198,24 @@ class Panel:
         if not self._from_user(event):
             return
         self.callbacks.show_accelerations(self.show_acc.value)
+
+    def _on_flag(self, handle: viser.GuiInputHandle[bool],
+                 callback: Callable[[bool], object] | None) -> Callable[[Any], None]:
+        def on_update(event: Any) -> None:
+            if callback is not None and self._from_user(event):
+                callback(bool(handle.value))
+
+        return on_update
+
+    def set_presentation(self, on: bool) -> None:
+        """Presentation mode's panel: its CSS on (or off) and a wider panel."""
+        with self.quiet():
+            set_value(self.present, on)
+            self.present_marker.content = PRESENT_MARKER if on else ""
+        try:
+            self.gui.main_panel.set_width(PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX)
+        except Exception:  # noqa: BLE001 - cosmetic only (no placement API)
+            pass
 
     def _field_callback(self, kind: str, index: int) -> Callable[[Any], None]:
         def callback(event: Any) -> None:

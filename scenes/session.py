@@ -124,6 +124,13 @@ class _Exact:
     result: ExactForms | None
 
 
+@dataclass(frozen=True)
+class _Display:
+    what: str
+    """"present" (presentation mode) or "handles" (the drag handles shown)."""
+    on: bool
+
+
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
@@ -131,7 +138,8 @@ class Session:
     """One browser tab: its state, its scene (:class:`View`) and its panel (:class:`Panel`)."""
 
     def __init__(self, client: viser.ClientHandle, presets: Mapping[str, Preset],
-                 preset_id: str | None = None, *, css: str = "") -> None:
+                 preset_id: str | None = None, *, css: str = "", present: bool = False
+                 ) -> None:
         if not presets:
             raise ValueError("no presets to show")
         self.client = client
@@ -158,13 +166,16 @@ class Session:
         self._scheduled = False
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
+            self.view.present = present
             self.panel = Panel(client, presets, PanelCallbacks(
                 preset_chosen=self.load_preset,
                 reset=self.reset,
                 drag_mode_chosen=self.set_drag_mode,
                 show_accelerations=self.set_show_accelerations,
                 field_edited=self.edit_field,
-            ), css=css)
+                presentation=self.set_presentation,
+                show_handles=self.set_show_handles,
+            ), css=css, present=present)
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -185,6 +196,13 @@ class Session:
 
     def set_show_accelerations(self, show: bool) -> None:
         self._put(("show_acc",), bool(show))
+
+    def set_presentation(self, on: bool) -> None:
+        """Presentation mode on or off (the scene is drawn again at its sizes)."""
+        self._put(("present",), _Display("present", bool(on)))
+
+    def set_show_handles(self, on: bool) -> None:
+        self._put(("handles",), _Display("handles", bool(on)))
 
     def edit_field(self, kind: str, index: int, text: str) -> None:
         """A typed vector (applied by the worker; a bad entry leaves the data unchanged)."""
@@ -279,6 +297,15 @@ class Session:
                     self.exact = item.result
                     self.exact_pending = False
                     render = True
+            elif isinstance(item, _Display):
+                if item.what == "handles":
+                    self.view.show_handles = item.on
+                    render = True
+                elif item.on != self.view.present:
+                    self.view.present = item.on
+                    self.panel.set_presentation(item.on)
+                    self._rebuild_view()
+                    recompute = render = False  # done by the rebuild
             elif isinstance(item, bool):
                 self.show_accelerations = item
                 recompute = render = True
@@ -357,6 +384,16 @@ class Session:
             self.view.fit_to_results(self.results)
             self._render()
         self._start_exact()
+
+    def _rebuild_view(self) -> None:
+        """The scene drawn again for the current data (after a change of its sizes)."""
+        assert self.state is not None
+        self.results = compute(self.state, self._body)
+        with self.client.atomic():
+            self.view.build(self.state, self._body.mesh if self._body is not None else None,
+                            self.drag_mode)
+            self.view.fit_to_results(self.results)
+            self._render()
 
     def drag_modes(self) -> list[str]:
         """What the gizmos may move: the vector field(s) of the preset, or the points."""

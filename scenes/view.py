@@ -24,11 +24,16 @@ import numpy as np
 
 from scenes import fastprops
 from scenes.drawing import (
+    AMBIENT_INTENSITY,
+    BLACK,
     BLUE,
     BODY,
+    GIZMO_LINE,
+    GIZMO_LINE_PRESENT,
     GREEN,
     GREY,
     ORANGE,
+    PRESENT_THICKNESS,
     PURPLE,
     SKY,
     VERMILLION,
@@ -40,6 +45,8 @@ from scenes.drawing import (
     dashes,
     feature_edges,
     fit_scales,
+    gizmo_scale,
+    label_scale,
     nice_step,
     rotation_from_x,
     segment,
@@ -93,16 +100,24 @@ class View:
         self._generation = 0
         self._layout_key: Any = None
         self._layout: Layout | None = None
+        self.present = False
+        """Presentation mode (a projector): larger labels, thicker arrows, lines and handles
+        (takes effect at the next :meth:`build`)."""
+        self.show_handles = True
+        """The drag handles are shown (applied at the next :meth:`update`)."""
+        self._handles_sent: bool | None = None
+        self._gizmo_offset: list[np.ndarray] = []
         self.scene.set_up_direction("+z")
-        # No shadow pass (software WebGL on classroom machines). The environment map is the
-        # browser's built-in one (fetched over HTTP with viser's client and cached), not one
-        # sent down every tab's websocket (50 KB each).
-        self.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        # Flat light (one ambient light, no directional lights, no environment map, hence no
+        # shadow pass either): a mesh shows one colour whatever its orientation, the colour
+        # the legend names (scenes.drawing.rendered, MESH_BASE).
+        self.scene.configure_default_lights(enabled=False, cast_shadow=False)
+        self.scene.configure_environment_map(None)
+        self.scene.add_light_ambient("/ambient", intensity=AMBIENT_INTENSITY)
         self.world = self.scene.add_frame("/world", axes_length=0.3, axes_radius=0.008,
                                           origin_radius=0.012)
-        self.world_label = self._label("/world/label", "O", anchor="top-right", scale=0.9,
-                                       keep=False)
-        self.world_label.show(position=(0.0, 0.0, 0.0))
+        self._world_label_generation = 0
+        self.world_label = self._world_label()
         self.grid = self.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25,
                                         section_size=1.0, plane="xy",
                                         cell_color=(215, 215, 215),
@@ -114,8 +129,16 @@ class View:
         self._nodes.append(node)
         return node
 
+    def _world_label(self) -> Node:
+        self._world_label_generation += 1
+        node = self._label(f"/world/label{self._world_label_generation}", "O",
+                           anchor="top-right", scale=0.9, keep=False)
+        node.show(position=(0.0, 0.0, 0.0))
+        return node
+
     def _label(self, name: str, text: str, *, anchor: Anchor = "bottom-left",
                scale: float = 1.0, keep: bool = True) -> Node:
+        scale = label_scale(scale, self.present)
         node = Node(partial(self.scene.add_label, name, font_screen_scale=scale), scale=scale,
                     assign=fastprops.assign)
         node.set(text=text, anchor=anchor)
@@ -124,7 +147,7 @@ class View:
     def _sphere(self, name: str, radius: float, color: Color) -> Node:
         node = Node(partial(self.scene.add_icosphere, name, radius=radius, subdivisions=2,
                             cast_shadow=False, receive_shadow=False), assign=fastprops.assign)
-        node.set(color=color)
+        node.set(color=shade(color))
         return self._keep(node)
 
     def _lines(self, name: str, color: Color, thickness: float) -> Node:
@@ -166,6 +189,10 @@ class View:
         root = f"/p{self._generation}"
         sc = self.scales = fit_scales(state, mesh)
         L = sc.size
+        t = PRESENT_THICKNESS if self.present else 1.0
+        if self.world_label.scale != label_scale(0.9, self.present):
+            self.world_label.remove()
+            self.world_label = self._world_label()
 
         # Ground grid just under everything; world frame sized to the body.
         self.grid.position = (0.0, 0.0, float(min(0.0, sc.low[2])) - 0.002 * L)
@@ -181,30 +208,40 @@ class View:
         if mesh is not None:
             self._static.append(self.scene.add_mesh_simple(
                 f"{root}_body", np.asarray(mesh.vertices, dtype=np.float32),
-                np.asarray(mesh.faces, dtype=np.uint32), color=BODY, opacity=0.3,
+                np.asarray(mesh.faces, dtype=np.uint32), color=shade(BODY), opacity=0.3,
                 side="double", flat_shading=True, cast_shadow=False, receive_shadow=False))
             edges = feature_edges(mesh)
             if len(edges):
                 self._static.append(self.scene.add_line_segments(
-                    f"{root}_body_edges", edges, BODY_EDGE, thickness=0.003 * L))
+                    f"{root}_body_edges", edges, BODY_EDGE, thickness=0.003 * t * L))
         r_pt = 0.018 * L
         # One node per arrow style: the point vectors with the ISA's arrows; the
         # accelerations (thinner, so that they differ from velocities by shape too); ω, ω̇.
-        self.arrows = self._arrows(f"{root}_arrows", arrow_style(L, 0.008, 0.022, 0.06))
-        self.acc_arrows = self._arrows(f"{root}_acc", arrow_style(L, 0.0045, 0.016, 0.05))
-        self.big_arrows = self._arrows(f"{root}_omega", arrow_style(L, 0.013, 0.032, 0.08))
+        self.arrows = self._arrows(f"{root}_arrows",
+                                   arrow_style(L, 0.008 * t, 0.022 * t, 0.06 * t))
+        self.acc_arrows = self._arrows(f"{root}_acc",
+                                       arrow_style(L, 0.0045 * t, 0.016 * t, 0.05 * t))
+        self.big_arrows = self._arrows(f"{root}_omega",
+                                       arrow_style(L, 0.013 * t, 0.032 * t, 0.08 * t))
         self.point_nodes = [self._sphere(f"{root}_point{i}", r_pt, GREY)
                             for i in range(state.n)]
         self.point_labels = [self._label(f"{root}_point_label{i}", lab, scale=1.1)
                              for i, lab in enumerate(state.labels)]
         self.gizmos: list[viser.TransformControlsHandle] = []
         self._gizmo_sent: list[Vec3 | None] = []
+        self._gizmo_offset = [np.zeros(3) for _ in range(state.n)]
         kind = drag_mode if drag_mode in state.vectors else "points"
+        self._handles_sent = self.show_handles
         for i in range(state.n):
+            self._gizmo_offset[i] = self._handle_offset(kind, i, state)
             where = vec3(self.gizmo_position(kind, i, state))
+            # Translation only: three axis arrows, no plane squares, no rings; sized to the
+            # figure (a fraction of the body, as the arrows are).
             gizmo = self.scene.add_transform_controls(
-                f"{root}/gizmo/{i}", scale=0.16 * L, disable_rotations=True,
-                depth_test=False, line_width=3.0, opacity=0.9, position=where)
+                f"{root}/gizmo/{i}", scale=gizmo_scale(L, self.present),
+                disable_rotations=True, disable_sliders=True, depth_test=False,
+                line_width=GIZMO_LINE_PRESENT if self.present else GIZMO_LINE,
+                opacity=0.9, position=where, visible=self.show_handles)
             gizmo.on_update(self._gizmo_callback(i))
             self._static.append(gizmo)
             self.gizmos.append(gizmo)
@@ -214,7 +251,7 @@ class View:
 
         # The live diagnosis of incompatible data: dashed lines between the disagreeing
         # points (one node for all of them) and a label on each.
-        self.pair_lines = self._lines(f"{root}_pairs", VERMILLION, 0.02 * L)
+        self.pair_lines = self._lines(f"{root}_pairs", VERMILLION, 0.02 * t * L)
         self.pair_labels = {
             (i, j): self._label(f"{root}_pair_label{i}_{j}", "", anchor="center-center")
             for i in range(state.n) for j in range(i + 1, state.n)}
@@ -224,9 +261,9 @@ class View:
         # The ISA (or the line of action): solid when exact, dashed when only a fit.
         # Drawn once along x in their own frame, pointed and placed by their pose.
         along_x = (np.array([-1.6 * L, 0.0, 0.0]), np.array([1.6 * L, 0.0, 0.0]))
-        self.axis_solid = self._lines(f"{root}_axis_solid", ORANGE, 0.006 * L)
+        self.axis_solid = self._lines(f"{root}_axis_solid", ORANGE, 0.006 * t * L)
         self.axis_solid.set(points=segment(*along_x).astype(np.float32))
-        self.axis_dashed = self._lines(f"{root}_axis_dashed", PURPLE, 0.006 * L)
+        self.axis_dashed = self._lines(f"{root}_axis_dashed", PURPLE, 0.006 * t * L)
         self.axis_dashed.set(points=dashes(*along_x, 40).astype(np.float32))
         self.axis_label = self._label(f"{root}_axis_label", "ISA")
         self.axis_point = self._sphere(f"{root}_axis_point", 0.8 * r_pt, ORANGE)
@@ -235,13 +272,13 @@ class View:
         self.axis_velocity_label = self._label(f"{root}_axis_velocity_label", "pω",
                                                scale=0.85)
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
-        self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * L)
+        self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
         self.min_label = self._label(f"{root}_min_label", "min. speed", anchor="top-left",
                                      scale=0.9)
         # Fixed point of a spherical motion.
         self.fixed_marker = self._keep(Node(partial(
-            self.scene.add_box, f"{root}_fixed", color=(0, 0, 0),
+            self.scene.add_box, f"{root}_fixed", color=shade(BLACK),
             dimensions=(1.4 * r_pt,) * 3, cast_shadow=False, receive_shadow=False),
             assign=fastprops.assign))
         self.fixed_label = self._label(f"{root}_fixed_label", "fixed point",
@@ -304,7 +341,25 @@ class View:
         if kind == "points":
             return p
         scale = self.scales.acceleration if kind == "accelerations" else self.scales.vector
-        return p + scale * state.vectors[kind][index].values
+        offset = self._gizmo_offset[index] if index < len(self._gizmo_offset) else 0.0
+        return p + scale * state.vectors[kind][index].values + offset
+
+    def _handle_offset(self, kind: str, index: int, state: State) -> np.ndarray:
+        """Where a handle sits from its arrow's tip: nowhere else, except for a vector too
+        short to see, whose handle would sit on the point and its label; it goes below and
+        to the left of the point instead (the labels prefer above and to the right). Fixed
+        while the handle is held, so that the drag maps back to one vector."""
+        assert self.scales is not None
+        if kind == "points" or kind not in state.vectors:
+            return np.zeros(3)
+        scale = self.scales.acceleration if kind == "accelerations" else self.scales.vector
+        if np.linalg.norm(scale * state.vectors[kind][index].values) > 0.05 * self.scales.size:
+            return np.zeros(3)
+        if self.projection is not None:
+            away = -(self.projection.right + 0.6 * self.projection.up)
+        else:
+            away = np.array([-1.0, 0.0, -0.6])
+        return 0.12 * self.scales.size * away / np.linalg.norm(away)
 
     def value_from_gizmo(self, kind: str, index: int, position: np.ndarray,
                          state: State) -> np.ndarray:
@@ -314,7 +369,8 @@ class View:
             return np.asarray(position, float).copy()
         p = state.vectors["points"][index].values
         scale = self.scales.acceleration if kind == "accelerations" else self.scales.vector
-        return (np.asarray(position, float) - p) / scale
+        offset = self._gizmo_offset[index] if index < len(self._gizmo_offset) else 0.0
+        return (np.asarray(position, float) - offset - p) / scale
 
     # ---- per event -----------------------------------------------------------------------
 
@@ -403,10 +459,16 @@ class View:
 
         changes = sum(node.commit() for node in self._nodes) + self.world_label.commit()
         kind = frame.drag_mode if frame.drag_mode in state.vectors else "points"
+        if self.show_handles != self._handles_sent:
+            for gizmo in self.gizmos:
+                gizmo.visible = self.show_handles
+            self._handles_sent = self.show_handles
+            changes += len(self.gizmos)
         for i, gizmo in enumerate(self.gizmos):
             if i == frame.dragging:
                 self._gizmo_sent[i] = None  # the browser moves it: re-place it afterwards
                 continue
+            self._gizmo_offset[i] = self._handle_offset(kind, i, state)
             where = vec3(self.gizmo_position(kind, i, state))
             if where != self._gizmo_sent[i]:
                 gizmo.position = where
@@ -540,7 +602,7 @@ class View:
         if axis is not None:
             label = "ISA and ω: best rigid fit (least squares)" if fit else "ISA"
             q = self._axis(axis.point, axis.direction, fit, c, label)
-            self.axis_point.show(position=vec3(axis.point), color=color)
+            self.axis_point.show(position=vec3(axis.point), color=shade(color))
             self.axis_point_label.show(
                 position=vec3(axis.point + np.array([-0.015, 0, 0.015]) * L))
             self._labelled_arrow(self.arrows, self.axis_velocity_label, q, axis.axis_velocity,
@@ -602,7 +664,7 @@ class View:
             q = self._axis(w.line_point, w.line_direction, fit, c, label)
             self._labelled_arrow(self.big_arrows, self.omega_label, q, w.force, sc.angular,
                                  color, text="f" + (" — best fit" if fit else ""))
-            self.axis_point.show(position=vec3(w.line_point), color=color)
+            self.axis_point.show(position=vec3(w.line_point), color=shade(color))
             self.axis_point_label.show(
                 text="P₀′", position=vec3(w.line_point + np.array([0.02, 0, -0.02]) * L))
             self._labelled_arrow(self.arrows, self.axis_velocity_label, q, w.min_moment,
