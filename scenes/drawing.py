@@ -1,9 +1,9 @@
-"""Drawing geometry of a preset's scene: colours, arrow scales, the camera's pose, dashes.
+"""Drawing geometry of a preset's scene: colours as rendered, arrow scales, sizes, dashes.
 
 Pure functions of the data (no viser, no kinematics): how long an arrow of a unit velocity is
-drawn, where the camera looks from, which of the body's edges are drawn. :mod:`scenes.view`
-puts the results into scene nodes; the browser tests use :func:`fit_scales`,
-:func:`view_direction` and :func:`camera_pose` to find the handles on screen.
+drawn, which colour a mesh is given to show a palette colour, which of the body's edges are
+drawn. :mod:`scenes.view` puts the results into scene nodes; the camera is
+:mod:`scenes.camera`; the browser tests use :func:`fit_scales` to find the handles on screen.
 """
 
 from __future__ import annotations
@@ -195,62 +195,6 @@ def fit_scales(state: State, mesh: trimesh.Trimesh | None) -> Scales:
     acceleration = per_unit("accelerations", vector)
     return Scales(size, center, low, high, vector, acceleration, vector * radius,
                   acceleration * radius)
-
-
-CAMERA_DISTANCE = 1.6
-"""The camera sits this many body sizes from what it looks at."""
-CAMERA_SHIFT = 0.22
-"""The camera looks this many body sizes to the right of the body's centre, so that the
-body sits left of the floating control panel."""
-DEFAULT_VIEW = np.array([1.25, -1.9, 1.0]) / np.linalg.norm([1.25, -1.9, 1.0])
-
-
-def _candidate_views() -> np.ndarray:
-    views = []
-    for elevation in (25.0, 40.0, 55.0):
-        for azimuth in range(0, 360, 30):
-            el, az = np.radians(elevation), np.radians(azimuth)
-            views.append((np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)))
-    return np.array(views)
-
-
-def view_direction(points: np.ndarray, omega: np.ndarray | None,
-                   omega_dot: np.ndarray | None = None) -> np.ndarray:
-    """A viewing direction (from the target to the eye, z up) that shows the data well.
-
-    Layout only: it prefers views where ω (hence the ISA) is seen across rather than end-on,
-    where the points' plane is seen face-on rather than edge-on, and the usual front-right view.
-    """
-    views = _candidate_views()
-    score = 0.5 * (views @ DEFAULT_VIEW)
-    # Oblique to the frame's axes, so that boxes look solid rather than flat.
-    azimuth = np.arctan2(views[:, 1], views[:, 0])
-    score += 0.45 * np.abs(np.sin(2 * azimuth))
-    centered = np.asarray(points, float) - np.mean(points, axis=0)
-    if len(centered) >= 3:
-        _, sing, vt = np.linalg.svd(centered)
-        if sing[1] > 1e-9 * max(sing[0], 1e-300):
-            score += 0.8 * np.minimum(np.abs(views @ vt[2]), 0.55)  # within ~57° is enough
-    for vec, weight in ((omega, 1.2), (omega_dot, 0.6)):
-        if vec is None:
-            continue
-        w = np.asarray(vec, float)
-        size = float(np.linalg.norm(w))
-        if size > 0:
-            across = np.linalg.norm(np.cross(views, w / size), axis=1)
-            score += weight * np.minimum(across, 0.9)  # at least ~64° from the line of sight
-    return views[int(np.argmax(score))]
-
-
-def camera_pose(sc: Scales, direction: np.ndarray = DEFAULT_VIEW
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """(eye, look_at) of the camera for a preset (z up); tests use it to find the handles."""
-    direction = np.asarray(direction, float)
-    right = np.cross(-direction, np.array([0.0, 0.0, 1.0]))
-    right /= np.linalg.norm(right)
-    target = sc.center + CAMERA_SHIFT * sc.size * right
-    eye = target + CAMERA_DISTANCE * sc.size * direction
-    return eye, target
 
 
 def nice_step(x: float) -> float:

@@ -44,9 +44,10 @@ RESULTS_CLASS = "k8-results"
 tests and the load client look for)."""
 
 HEADER_HTML = (
-    '<div class="k8-header"><b>Rigid-body motion from point data</b> — Angeles, '
-    "<i>Fundamentals of Robotic Mechanical Systems</i>, ch. 8. Drag the handles at the "
-    "arrow tips, or type exact values below (e.g. <code>sqrt(2)/2, 0, -1/2</code>).</div>")
+    '<details class="k8-header"><summary><b>Rigid-body motion from point data</b> — '
+    "Angeles, ch. 8</summary><i>Fundamentals of Robotic Mechanical Systems</i>, ch. 8. "
+    "Drag the handles at the arrow tips, or type exact values below (e.g. "
+    "<code>sqrt(2)/2, 0, -1/2</code>).</details>")
 DATA_HELP_HTML = (
     '<div class="k8-help">One vector per field: three values separated by commas. '
     "Exact forms work: <code>1/2</code>, <code>sqrt(3)/6</code>, "
@@ -135,12 +136,10 @@ class Panel:
         self.show_acc = gui.add_checkbox("Show p̈, ω̇", initial_value=False,
                                          hint="Acceleration arrows and the angular acceleration")
         self.show_acc.on_update(self._on_show_acc)
-        self.show_handles = gui.add_checkbox("Show drag handles", initial_value=True,
-                                             hint="The handles at the arrow tips")
-        self.show_handles.on_update(self._on_flag(self.show_handles, callbacks.show_handles))
-        self.present = gui.add_checkbox("Presentation mode", initial_value=present,
-                                        hint="Large text, thick arrows: for a projector")
-        self.present.on_update(self._on_flag(self.present, callbacks.presentation))
+        # Display toggles, folded (secondary: the results stay above the fold at 1280×720).
+        self.display = gui.add_folder("Display", expand_by_default=present)
+        with self.display:
+            self._add_display_toggles(callbacks, present)
         # Presentation mode's CSS (static/style.css) applies while this marker is in the page.
         self.present_marker = gui.add_html("")
         self.set_presentation(present)
@@ -198,6 +197,15 @@ class Panel:
         if not self._from_user(event):
             return
         self.callbacks.show_accelerations(self.show_acc.value)
+
+    def _add_display_toggles(self, callbacks: PanelCallbacks, present: bool) -> None:
+        gui = self.gui
+        self.show_handles = gui.add_checkbox("Show drag handles", initial_value=True,
+                                             hint="The handles at the arrow tips")
+        self.show_handles.on_update(self._on_flag(self.show_handles, callbacks.show_handles))
+        self.present = gui.add_checkbox("Presentation mode", initial_value=present,
+                                        hint="Large text, thick arrows: for a projector")
+        self.present.on_update(self._on_flag(self.present, callbacks.presentation))
 
     def _on_flag(self, handle: viser.GuiInputHandle[bool],
                  callback: Callable[[bool], object] | None) -> Callable[[Any], None]:

@@ -23,6 +23,16 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from scenes import fastprops
+from scenes.camera import (
+    MIN_DISTANCE,
+    PANEL_PX,
+    PANEL_PX_PRESENT,
+    Screen,
+    camera_content,
+    fit_angular,
+    frame,
+    view_direction,
+)
 from scenes.drawing import (
     AMBIENT_INTENSITY,
     BLACK,
@@ -41,7 +51,6 @@ from scenes.drawing import (
     Color,
     Scales,
     arrow_style,
-    camera_pose,
     dashes,
     feature_edges,
     fit_scales,
@@ -51,7 +60,6 @@ from scenes.drawing import (
     rotation_from_x,
     segment,
     shade,
-    view_direction,
 )
 from scenes.labels import (
     FixedLabel,
@@ -100,6 +108,8 @@ class View:
         self._generation = 0
         self._layout_key: Any = None
         self._layout: Layout | None = None
+        self.viewport = VIEWPORT
+        """The screen the labels are laid out for (the client's, at the preset's load)."""
         self.present = False
         """Presentation mode (a projector): larger labels, thicker arrows, lines and handles
         (takes effect at the next :meth:`build`)."""
@@ -292,24 +302,41 @@ class View:
         """Fit the ω / ω̇ (or force) arrow scales and the camera to a preset's first results.
 
         Done once per preset: during drags the scales stay fixed, so arrows grow and shrink
-        with the values.
+        with the values. The camera (:mod:`scenes.camera`) shows the points' plane at a good
+        angle and frames the body, the arrows and the axis near the body, left of the panel.
         """
         sc = self.scales
         assert sc is not None
-        target = 0.38 * sc.size
         a, w = results.analysis, results.wrench
         omega = a.omega if a is not None else (w.force if w is not None else None)
         omega_dot = a.omega_dot if a is not None else None
-        for attr, vec in (("angular", omega), ("angular_acc", omega_dot)):
-            if vec is not None:
-                length = float(np.linalg.norm(vec))
-                if length > 1e-12 * max(1.0, sc.size):
-                    setattr(sc, attr, target / length)
-        self._set_camera(sc, view_direction(results.state.points(), omega, omega_dot))
+        fit_angular(sc, omega, omega_dot)
+        state = results.state
+        axis = None
+        if a is not None and a.screw_axis is not None:
+            axis = (a.screw_axis.point, a.screw_axis.direction)
+        elif w is not None and w.line_point is not None and w.line_direction is not None:
+            axis = (w.line_point, w.line_direction)
+        content = camera_content(sc, state, omega, omega_dot, axis)
+        self._set_camera(sc, content, view_direction(state.points(), omega, omega_dot))
 
-    def _set_camera(self, sc: Scales, direction: np.ndarray) -> None:
-        eye, target = camera_pose(sc, direction)
-        self.projection = Projection.look_at(eye, target, VIEWPORT, near=1e-6 * sc.size)
+    def screen(self) -> Screen:
+        """The browser's viewport as the client last reported it (the labels and the
+        opening camera are fitted to it)."""
+        width, height = 1280.0, 860.0
+        try:
+            cam = self.client.camera
+            if cam.image_width > 0 and cam.image_height > 0:
+                width, height = float(cam.image_width), float(cam.image_height)
+        except (AssertionError, AttributeError, ValueError, TypeError):
+            pass
+        return Screen(width, height, PANEL_PX_PRESENT if self.present else PANEL_PX)
+
+    def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
+        screen = self.screen()
+        eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
+        self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
+        self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size)
         try:
             cam = self.client.camera
             cam.up_direction = (0.0, 0.0, 1.0)
@@ -533,7 +560,7 @@ class View:
         labels = tuple(label for _, label in movable)
         key = (labels, tuple(fixed), headline)
         if key != self._layout_key or self._layout is None:
-            self._layout = layout_labels(labels, self.projection, VIEWPORT, fixed=fixed,
+            self._layout = layout_labels(labels, self.projection, self.viewport, fixed=fixed,
                                          headline=headline)
             self._layout_key = key
         layout = self._layout

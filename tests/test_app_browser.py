@@ -16,7 +16,8 @@ import pytest
 
 from kinematics import analyze
 from scenes.bodies import build_body
-from scenes.drawing import camera_pose, fit_scales, view_direction
+from scenes.camera import Screen, camera_content, fit_angular, frame, view_direction
+from scenes.drawing import fit_scales, gizmo_scale
 from scenes.presets import load_presets
 from scenes.results_html import field_label, preset_option
 from scenes.state import state_from_preset
@@ -267,7 +268,7 @@ def test_dragging_a_handle_changes_omega(open_page: Any, screenshot_dir: Any,
     """A real mouse drag on the translation gizmo at the tip of ṗ1 (its z-axis arrow).
 
     The handle's screen position is computed with the camera the app sets for the preset
-    (``scenes.drawing.camera_pose``) and viser's 75° field of view.
+    (``scenes.camera.frame``) and viser's 75° field of view.
     """
     pid = "example-8.2.1c"
     page = open_page()
@@ -277,11 +278,16 @@ def test_dragging_a_handle_changes_omega(open_page: Any, screenshot_dir: Any,
     state = state_from_preset(preset)
     scales = fit_scales(state, build_body(preset.body))
     first = analyze(preset.points, preset.velocities, preset.accelerations)
-    eye, target = camera_pose(
-        scales, view_direction(state.array("points"), first.omega, first.omega_dot))
+    fit_angular(scales, first.omega, first.omega_dot)
+    assert first.screw_axis is not None
+    content = camera_content(scales, state, first.omega, first.omega_dot,
+                             (first.screw_axis.point, first.screw_axis.direction))
+    size = page.viewport_size
+    eye, target = frame(content, view_direction(state.points(), first.omega, first.omega_dot),
+                        Screen(size["width"], size["height"]))
     tip = preset.points[0] + scales.vector * preset.velocities[0]
-    gizmo_scale = 0.16 * scales.size
-    x, y = project(page, eye, target, tip + np.array([0.0, 0.0, 0.88 * gizmo_scale]))
+    x, y = project(page, eye, target,
+                   tip + np.array([0.0, 0.0, 0.85 * gizmo_scale(scales.size, False)]))
     time.sleep(1.0)  # let the camera settle
 
     before = row_math(page, "ω, robust form")

@@ -1,0 +1,196 @@
+"""The camera a preset opens with, computed from its data (pure geometry: no viser, no kinematics).
+
+Two steps: :func:`view_direction` picks where the camera looks from (the points' plane seen
+at a good angle, ω and the screw axis seen across rather than end-on, an oblique view of the
+frame's axes), and :func:`frame` places the camera along that direction so that everything
+that must be seen (:func:`camera_content`: the body's box, the points, the arrow tips, the
+part of the axis near the body) fills the part of the screen left of the control panel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from scenes.drawing import Scales
+    from scenes.state import State
+
+FOV = math.radians(75.0)
+"""viser's default vertical field of view."""
+PANEL_PX = 384.0
+PANEL_PX_PRESENT = 640.0
+"""Width of the floating control panel (normal, presentation mode), px."""
+PANEL_GAP_PX = 24.0
+"""The panel floats this far from the screen's right edge (and a little room beside it)."""
+UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Screen:
+    """The browser's viewport and how much of it the control panel covers on the right."""
+
+    width: float = 1280.0
+    height: float = 860.0
+    panel: float = PANEL_PX
+    margin: float = 24.0
+    """Room kept free at every edge of the drawing (px)."""
+    fov: float = FOV
+
+    @property
+    def right_limit(self) -> float:
+        """The left edge of the panel, from the screen's centre (px)."""
+        return 0.5 * self.width - self.panel - PANEL_GAP_PX
+
+
+def candidate_views() -> np.ndarray:
+    """Unit directions (target → eye) looked at: elevations 15°–60°, every 15° of azimuth."""
+    views = []
+    for elevation in (15.0, 25.0, 35.0, 45.0, 60.0):
+        for azimuth in range(0, 360, 15):
+            el, az = math.radians(elevation), math.radians(azimuth)
+            views.append((math.cos(el) * math.cos(az), math.cos(el) * math.sin(az),
+                          math.sin(el)))
+    return np.array(views)
+
+
+DEFAULT_VIEW = np.array([1.25, -1.9, 1.0]) / np.linalg.norm([1.25, -1.9, 1.0])
+PLANE_FACING = math.cos(math.radians(30.0))
+"""The points' plane is seen well enough within 30° of its normal (nearer gains nothing)."""
+ACROSS = math.sin(math.radians(60.0))
+"""ω is seen well enough at 60° or more from the line of sight."""
+
+
+def plane_normal(points: np.ndarray) -> np.ndarray | None:
+    """The unit normal of the points' best plane, or None (fewer than 3, or collinear)."""
+    pts = np.asarray(points, float)
+    if len(pts) < 3:
+        return None
+    centered = pts - pts.mean(axis=0)
+    _, sing, vt = np.linalg.svd(centered)
+    if sing[1] <= 1e-9 * max(float(sing[0]), 1e-300):
+        return None
+    return np.asarray(vt[2])
+
+
+def view_direction(points: np.ndarray, omega: np.ndarray | None,
+                   omega_dot: np.ndarray | None = None) -> np.ndarray:
+    """The direction (from the target to the eye, z up) the preset is seen from.
+
+    Scores every candidate: the points' plane facing the camera (within 30° of its normal is
+    best: the angles between the points read true), ω (hence the screw axis) and ω̇ across
+    the line of sight, oblique to the frame's axes (boxes look solid), a view from above, the
+    usual front-right view as the tie-breaker.
+    """
+    views = candidate_views()
+    score = 0.25 * (views @ DEFAULT_VIEW)
+    azimuth = np.arctan2(views[:, 1], views[:, 0])
+    score += 0.3 * np.abs(np.sin(2 * azimuth))
+    normal = plane_normal(points)
+    if normal is not None:
+        score += 1.6 * np.minimum(np.abs(views @ normal), PLANE_FACING)
+    for vec, weight in ((omega, 1.2), (omega_dot, 0.5)):
+        if vec is None:
+            continue
+        w = np.asarray(vec, float)
+        size = float(np.linalg.norm(w))
+        if size > 0 and math.isfinite(size):
+            across = np.linalg.norm(np.cross(views, w / size), axis=1)
+            score += weight * np.minimum(across, ACROSS)
+    return np.asarray(views[int(np.argmax(score))])
+
+
+def basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(right, up, forward) of a camera looking along −``direction``, z up."""
+    forward = -np.asarray(direction, float)
+    forward = forward / np.linalg.norm(forward)
+    right = np.cross(forward, UP)
+    right /= np.linalg.norm(right)
+    return right, np.cross(right, forward), forward
+
+
+MIN_DISTANCE = 1.5
+"""The opening camera is at least this many body sizes from the centre of what it shows
+(nearer, the 75° perspective distorts the body: its near corner looks twice as large)."""
+
+
+def frame(content: np.ndarray, direction: np.ndarray, screen: Screen = Screen(), *,
+          min_distance: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(eye, look_at) of the nearest camera looking along −``direction`` that shows every
+    point of ``content`` inside the free part of the screen (left of the panel, ``margin``
+    from every edge), and is at least ``min_distance`` from their centre (in depth); the
+    content is centred in the free part along each axis as far as the bounds allow.
+
+    The frustum's four sides are planes through the eye: a point is inside when it is on the
+    inner side of each, which is linear in the eye's position. Writing the eye as
+    x·right + y·up + z·forward, each pair of opposite sides bounds x (or y) by a band that
+    narrows as z grows; the largest z at which both bands are non-empty is the nearest eye.
+    """
+    pts = np.asarray(content, float).reshape(-1, 3)
+    right, up, forward = basis(direction)
+    pr, pu, pf = pts @ right, pts @ up, pts @ forward
+    t = math.tan(0.5 * screen.fov) / (0.5 * screen.height)  # unit depth per px
+    a_right = t * (screen.right_limit - screen.margin)
+    a_left = t * (0.5 * screen.width - screen.margin)
+    a_top = a_bottom = t * (0.5 * screen.height - screen.margin)
+    if a_right <= -a_left + 1e-9:
+        raise ValueError("the panel leaves no room for the drawing")
+
+    def band(coord: np.ndarray, a_hi: float, a_lo: float) -> tuple[float, float]:
+        # coord − c ≤ a_hi (f − z) and c − coord ≤ a_lo (f − z), for every point:
+        # c ≥ max(coord − a_hi f) + a_hi z  and  c ≤ min(coord + a_lo f) − a_lo z.
+        return float(np.max(coord - a_hi * pf)), float(np.min(coord + a_lo * pf))
+
+    hi_x, lo_x = band(pr, a_right, a_left)
+    hi_y, lo_y = band(pu, a_top, a_bottom)
+    centre = pts.mean(axis=0)
+    z = min((lo_x - hi_x) / (a_right + a_left), (lo_y - hi_y) / (a_top + a_bottom),
+            float(centre @ forward) - min_distance)
+    x = 0.5 * ((hi_x + a_right * z) + (lo_x - a_left * z))
+    y = 0.5 * ((hi_y + a_top * z) + (lo_y - a_bottom * z))
+    eye = x * right + y * up + z * forward
+    target = eye + max(float((centre - eye) @ forward), 1e-9) * forward
+    return eye, target
+
+
+def camera_content(sc: Scales, state: State, omega: np.ndarray | None,
+                   omega_dot: np.ndarray | None,
+                   axis: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+    """The points the opening camera must show: the body's box, the points, the tips of the
+    arrows drawn from them (velocities or moments, accelerations), the ω and ω̇ arrows at
+    the centroid, and the screw axis (point, unit direction) where it passes the body, with
+    its direction arrow."""
+    pts = state.points()
+    out = [np.array([[x, y, z] for x in (sc.low[0], sc.high[0]) for y in (sc.low[1], sc.high[1])
+                     for z in (sc.low[2], sc.high[2])], float), pts]
+    main = "moments" if state.wrench else "velocities"
+    for kind, scale in ((main, sc.vector), ("accelerations", sc.acceleration)):
+        vec = state.array(kind)
+        if vec is not None:
+            tips = pts + scale * np.asarray(vec, float)
+            out.append(tips[np.all(np.isfinite(tips), axis=1)])
+    c = pts.mean(axis=0)
+    for w, length in ((omega, sc.angular), (omega_dot, sc.angular_acc)):
+        if w is not None and np.all(np.isfinite(w)):
+            out.append((c + length * np.asarray(w, float))[None])
+    if axis is not None:
+        point, direction = (np.asarray(v, float) for v in axis)
+        if np.all(np.isfinite(point)) and np.all(np.isfinite(direction)):
+            q = point + float(np.dot(c - point, direction)) * direction
+            reach = 0.8 * sc.size
+            out.append(np.array([q - reach * direction, q + reach * direction]))
+    return np.vstack(out)
+
+
+def fit_angular(sc: Scales, omega: np.ndarray | None, omega_dot: np.ndarray | None) -> None:
+    """Draw the ω and ω̇ arrows (or the force) 0.38 body sizes long for the preset's first
+    values (fixed afterwards, so that they grow and shrink with the values)."""
+    target = 0.38 * sc.size
+    for attr, vec in (("angular", omega), ("angular_acc", omega_dot)):
+        if vec is not None:
+            length = float(np.linalg.norm(vec))
+            if length > 1e-12 * max(1.0, sc.size):
+                setattr(sc, attr, target / length)
