@@ -19,8 +19,9 @@ if TYPE_CHECKING:
     from scenes.drawing import Scales
     from scenes.state import State
 
-FOV = math.radians(75.0)
-"""viser's default vertical field of view."""
+FOV = math.radians(50.0)
+"""The vertical field of view the opening camera is given (viser's default, 75°, makes a
+body seen from 1.5 sizes away look badly distorted: a cube's 45° face angle seen as 68°)."""
 PANEL_PX = 384.0
 PANEL_PX_PRESENT = 640.0
 """Width of the floating control panel (normal, presentation mode), px."""
@@ -76,12 +77,38 @@ def plane_normal(points: np.ndarray) -> np.ndarray | None:
     return np.asarray(vt[2])
 
 
+def angle_distortion(points: np.ndarray, views: np.ndarray) -> np.ndarray:
+    """For each view direction, the mean error (degrees) of the angles at the points between
+    the edges to the other points, as seen along that direction (parallel projection)."""
+    n = min(len(points), 6)
+    errors = []
+    for i in range(n):
+        for j in range(n):
+            for k in range(j + 1, n):
+                if i in (j, k):
+                    continue
+                e1, e2 = points[j] - points[i], points[k] - points[i]
+                n1, n2 = float(np.linalg.norm(e1)), float(np.linalg.norm(e2))
+                if n1 == 0 or n2 == 0:
+                    continue
+                true = math.acos(max(-1.0, min(1.0, float(e1 @ e2) / (n1 * n2))))
+                s1 = e1 - np.outer(views @ e1, np.ones(3)) * views
+                s2 = e2 - np.outer(views @ e2, np.ones(3)) * views
+                norms = np.linalg.norm(s1, axis=1) * np.linalg.norm(s2, axis=1)
+                cos = np.sum(s1 * s2, axis=1) / np.maximum(norms, 1e-300)
+                seen = np.arccos(np.clip(cos, -1.0, 1.0))
+                errors.append(np.abs(seen - true))
+    if not errors:
+        return np.zeros(len(views))
+    return np.degrees(np.mean(errors, axis=0))
+
+
 def view_direction(points: np.ndarray, omega: np.ndarray | None,
                    omega_dot: np.ndarray | None = None) -> np.ndarray:
     """The direction (from the target to the eye, z up) the preset is seen from.
 
     Scores every candidate: the points' plane facing the camera (within 30° of its normal is
-    best: the angles between the points read true), ω (hence the screw axis) and ω̇ across
+    best) and the angles between the points seen near their true size, ω (hence the screw axis) and ω̇ across
     the line of sight, oblique to the frame's axes (boxes look solid), a view from above, the
     usual front-right view as the tie-breaker.
     """
@@ -92,6 +119,7 @@ def view_direction(points: np.ndarray, omega: np.ndarray | None,
     normal = plane_normal(points)
     if normal is not None:
         score += 1.6 * np.minimum(np.abs(views @ normal), PLANE_FACING)
+        score -= 1.0 * angle_distortion(np.asarray(points, float), views) / 30.0
     for vec, weight in ((omega, 1.2), (omega_dot, 0.5)):
         if vec is None:
             continue
@@ -121,8 +149,8 @@ def frame(content: np.ndarray, direction: np.ndarray, screen: Screen = Screen(),
           min_distance: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(eye, look_at) of the nearest camera looking along −``direction`` that shows every
     point of ``content`` inside the free part of the screen (left of the panel, ``margin``
-    from every edge), and is at least ``min_distance`` from their centre (in depth); the
-    content is centred in the free part along each axis as far as the bounds allow.
+    from every edge), and is at least ``min_distance`` from their centre (in depth) and in
+    front of every point; the content is centred in the free part along each axis as far as the bounds allow.
 
     The frustum's four sides are planes through the eye: a point is inside when it is on the
     inner side of each, which is linear in the eye's position. Writing the eye as
@@ -147,8 +175,11 @@ def frame(content: np.ndarray, direction: np.ndarray, screen: Screen = Screen(),
     hi_x, lo_x = band(pr, a_right, a_left)
     hi_y, lo_y = band(pu, a_top, a_bottom)
     centre = pts.mean(axis=0)
+    # Every point at least a tenth of the content's extent in front of the eye (the frustum
+    # alone would allow its apex on a point that stands out towards the camera).
+    near = 0.1 * float(np.max(np.linalg.norm(pts - centre, axis=1)))
     z = min((lo_x - hi_x) / (a_right + a_left), (lo_y - hi_y) / (a_top + a_bottom),
-            float(centre @ forward) - min_distance)
+            float(centre @ forward) - min_distance, float(np.min(pf)) - near)
     x = 0.5 * ((hi_x + a_right * z) + (lo_x - a_left * z))
     y = 0.5 * ((hi_y + a_top * z) + (lo_y - a_bottom * z))
     eye = x * right + y * up + z * forward

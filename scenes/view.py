@@ -117,6 +117,8 @@ class View:
         """The drag handles are shown (applied at the next :meth:`update`)."""
         self._handles_sent: bool | None = None
         self._gizmo_offset: list[np.ndarray] = []
+        self.labels: list[Node] = []
+        """Every scene label of the preset (and the world frame's), for the tests."""
         self.scene.set_up_direction("+z")
         # Flat light (one ambient light, no directional lights, no environment map, hence no
         # shadow pass either): a mesh shows one colour whatever its orientation, the colour
@@ -152,6 +154,7 @@ class View:
         node = Node(partial(self.scene.add_label, name, font_screen_scale=scale), scale=scale,
                     assign=fastprops.assign)
         node.set(text=text, anchor=anchor)
+        self.labels.append(node)
         return self._keep(node) if keep else node
 
     def _sphere(self, name: str, radius: float, color: Color) -> Node:
@@ -183,6 +186,7 @@ class View:
             except Exception:  # noqa: BLE001 - already gone (e.g. client left)
                 pass
         self._nodes, self._static = [], []
+        self.labels = []
         self._layout_key = self._layout = None
 
     def build(self, state: State, mesh: trimesh.Trimesh | None,
@@ -203,6 +207,8 @@ class View:
         if self.world_label.scale != label_scale(0.9, self.present):
             self.world_label.remove()
             self.world_label = self._world_label()
+        if self.world_label not in self.labels:
+            self.labels.append(self.world_label)
 
         # Ground grid just under everything; world frame sized to the body.
         self.grid.position = (0.0, 0.0, float(min(0.0, sc.low[2])) - 0.002 * L)
@@ -336,9 +342,11 @@ class View:
         screen = self.screen()
         eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
         self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
-        self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size)
+        self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size,
+                                             fov=screen.fov)
         try:
             cam = self.client.camera
+            cam.fov = screen.fov
             cam.up_direction = (0.0, 0.0, 1.0)
             cam.position = tuple(eye)
             cam.look_at = tuple(target)

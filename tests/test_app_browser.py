@@ -16,7 +16,7 @@ import pytest
 
 from kinematics import analyze
 from scenes.bodies import build_body
-from scenes.camera import Screen, camera_content, fit_angular, frame, view_direction
+from scenes.camera import FOV, Screen, camera_content, fit_angular, frame, view_direction
 from scenes.drawing import fit_scales, gizmo_scale
 from scenes.presets import load_presets
 from scenes.results_html import field_label, preset_option
@@ -118,7 +118,7 @@ def shot(page: Any, screenshot_dir: Any, name: str) -> None:
 
 def project(page: Any, eye: np.ndarray, target: np.ndarray, point: np.ndarray
             ) -> tuple[float, float]:
-    """Screen pixel of a world point for viser's camera (75° vertical fov, z up)."""
+    """Screen pixel of a world point for the opening camera (scenes.camera.FOV, z up)."""
     w, h = page.viewport_size["width"], page.viewport_size["height"]
     f = target - eye
     f = f / np.linalg.norm(f)
@@ -126,7 +126,7 @@ def project(page: Any, eye: np.ndarray, target: np.ndarray, point: np.ndarray
     r = r / np.linalg.norm(r)
     u = np.cross(r, f)
     d = np.asarray(point, float) - eye
-    t = np.tan(np.radians(75.0) / 2)
+    t = np.tan(FOV / 2)
     return (w / 2 + (d @ r) / (d @ f) / t * (h / 2), h / 2 - (d @ u) / (d @ f) / t * (h / 2))
 
 
@@ -268,7 +268,7 @@ def test_dragging_a_handle_changes_omega(open_page: Any, screenshot_dir: Any,
     """A real mouse drag on the translation gizmo at the tip of ṗ1 (its z-axis arrow).
 
     The handle's screen position is computed with the camera the app sets for the preset
-    (``scenes.camera.frame``) and viser's 75° field of view.
+    (``scenes.camera.frame``) and its field of view.
     """
     pid = "example-8.2.1c"
     page = open_page()
