@@ -108,9 +108,9 @@ def view_direction(points: np.ndarray, omega: np.ndarray | None,
     """The direction (from the target to the eye, z up) the preset is seen from.
 
     Scores every candidate: the points' plane facing the camera (within 30° of its normal is
-    best) and the angles between the points seen near their true size, ω (hence the screw axis) and ω̇ across
-    the line of sight, oblique to the frame's axes (boxes look solid), a view from above, the
-    usual front-right view as the tie-breaker.
+    best) and the angles between the points seen near their true size, ω (hence the screw
+    axis) and ω̇ across the line of sight, oblique to the frame's axes (boxes look solid), a
+    view from above, the usual front-right view as the tie-breaker.
     """
     views = candidate_views()
     score = 0.25 * (views @ DEFAULT_VIEW)
@@ -145,18 +145,20 @@ MIN_DISTANCE = 1.5
 (nearer, the 75° perspective distorts the body: its near corner looks twice as large)."""
 
 
-def frame(content: np.ndarray, direction: np.ndarray, screen: Screen = Screen(), *,
+def frame(content: np.ndarray, direction: np.ndarray, screen: Screen | None = None, *,
           min_distance: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(eye, look_at) of the nearest camera looking along −``direction`` that shows every
     point of ``content`` inside the free part of the screen (left of the panel, ``margin``
     from every edge), and is at least ``min_distance`` from their centre (in depth) and in
-    front of every point; the content is centred in the free part along each axis as far as the bounds allow.
+    front of every point; the content is centred in the free part along each axis as far as
+    the bounds allow.
 
     The frustum's four sides are planes through the eye: a point is inside when it is on the
     inner side of each, which is linear in the eye's position. Writing the eye as
     x·right + y·up + z·forward, each pair of opposite sides bounds x (or y) by a band that
     narrows as z grows; the largest z at which both bands are non-empty is the nearest eye.
     """
+    screen = Screen() if screen is None else screen
     pts = np.asarray(content, float).reshape(-1, 3)
     right, up, forward = basis(direction)
     pr, pu, pf = pts @ right, pts @ up, pts @ forward

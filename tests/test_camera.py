@@ -92,7 +92,7 @@ def test_a_panel_wider_than_the_screen_is_refused() -> None:
         frame(np.zeros((2, 3)), np.array([0.0, -1.0, 0.0]), Screen(600, 400, panel=700))
 
 
-def opening(preset_id: str, screen: Screen = Screen(1280, 720)) -> dict:
+def opening(preset_id: str, screen: Screen = SCREENS[0]) -> dict:
     preset = PRESETS[preset_id]
     state = state_from_preset(preset)
     body = shared_body(preset.body) if preset.body is not None else None
