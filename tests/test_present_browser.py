@@ -1,0 +1,228 @@
+"""Presentation mode and the figure as rendered, in headless chromium (playwright).
+
+One server started with ``--present``; tabs at 1920×1080 (a projector) and 1280×720 (a laptop,
+presentation switched off in the panel). Screenshots go to ``tests/screenshots/`` as
+``present-<preset>.png`` and ``normal-<preset>.png``: look at them after a change.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from kinematics import analyze
+from scenes.bodies import build_body
+from scenes.camera import (
+    FOV,
+    MIN_DISTANCE,
+    PANEL_PX,
+    PANEL_PX_PRESENT,
+    Screen,
+    camera_content,
+    fit_angular,
+    frame,
+    view_direction,
+)
+from scenes.drawing import fit_scales
+from scenes.presets import load_presets
+from scenes.state import state_from_preset
+from tests.conftest import app_stderr, dismiss_webgl_notice, start_app, stop_app
+from tests.test_app_browser import select_preset
+
+pytestmark = pytest.mark.browser
+
+PRESETS = load_presets()
+SHOWN = ("example-8.3.1", "exercise-8.1", "exercise-8.13")
+PROJECTOR = {"width": 1920, "height": 1080}
+LAPTOP = {"width": 1280, "height": 720}
+
+
+@pytest.fixture(scope="module")
+def app_process() -> Iterator[tuple[Any, str]]:
+    proc, url = start_app("--present")
+    try:
+        yield proc, url
+    finally:
+        stop_app(proc)
+    err = app_stderr(proc)
+    assert "Traceback" not in err, f"the app logged an error:\n{err}"
+
+
+@pytest.fixture
+def open_at(browser: Any, app_process: tuple[Any, str]) -> Iterator[Callable[..., Any]]:
+    pages: list[Any] = []
+
+    def _open(viewport: dict[str, int]) -> Any:
+        context = browser.new_context(viewport=viewport)
+        page = context.new_page()
+        page.set_default_timeout(30_000)
+        page.goto(app_process[1])
+        page.wait_for_selector(".k8-results .verdict", state="attached")
+        dismiss_webgl_notice(page)
+        pages.append(page)
+        return page
+
+    yield _open
+    for page in pages:
+        try:
+            page.context.close()
+        except Exception:  # noqa: BLE001 - already closed
+            pass
+
+
+def set_checkbox(page: Any, label: str, on: bool) -> None:
+    box = page.get_by_label(label, exact=True)
+    if not box.is_visible():
+        page.get_by_text("Display", exact=True).click()
+    if box.is_checked() != on:
+        box.click()
+
+
+def set_presentation(page: Any, on: bool) -> None:
+    set_checkbox(page, "Presentation mode", on)
+    page.wait_for_function(
+        "on => !!document.querySelector('.k8-present') === on", arg=on, timeout=15_000)
+
+
+SMALLEST_TEXT = """() => {
+    const panel = document.querySelector('[data-testid="floating-panel"]');
+    const out = [];
+    const walker = document.createTreeWalker(panel, NodeFilter.SHOW_TEXT);
+    for (let n = walker.nextNode(); n; n = walker.nextNode()) {
+        const text = n.textContent.trim();
+        const el = n.parentElement;
+        if (!text || !el || el.closest('style') || el.getClientRects().length === 0) continue;
+        const style = getComputedStyle(el);
+        if (style.visibility === 'hidden' || style.display === 'none') continue;
+        out.push([parseFloat(style.fontSize), text.slice(0, 40)]);
+    }
+    out.sort((a, b) => a[0] - b[0]);
+    return out;
+}"""
+
+
+def test_presentation_panel_text_is_20_px_or_more(open_at: Any) -> None:
+    page = open_at(PROJECTOR)
+    for pid in SHOWN:
+        select_preset(page, pid)
+        page.get_by_text("Display", exact=True).click()  # the folded toggles too
+        sizes = page.evaluate(SMALLEST_TEXT)
+        assert len(sizes) > 30, sizes
+        assert sizes[0][0] >= 20.0, (pid, sizes[:8])
+        page.get_by_text("Display", exact=True).click()
+    width = page.locator('[data-testid="floating-panel"]').bounding_box()["width"]
+    assert width >= PANEL_PX_PRESENT - 1
+    # Switched off: the laptop sizes again.
+    set_presentation(page, False)
+    sizes = page.evaluate(SMALLEST_TEXT)
+    assert sizes[0][0] < 20.0
+    page.wait_for_function(
+        "w => document.querySelector('[data-testid=\"floating-panel\"]')"
+        ".getBoundingClientRect().width < w", arg=PANEL_PX + 1)
+
+
+def test_screenshots_projector_and_laptop(open_at: Any, screenshot_dir: Any) -> None:
+    page = open_at(PROJECTOR)
+    for pid in SHOWN:
+        select_preset(page, pid)
+        time.sleep(2.5)
+        page.screenshot(path=str(screenshot_dir / f"present-{pid}.png"))
+    page.context.close()
+    page = open_at(LAPTOP)
+    set_presentation(page, False)
+    page.get_by_text("Display", exact=True).click()  # fold the toggles again
+    for pid in SHOWN:
+        select_preset(page, pid)
+        time.sleep(2.5)
+        page.screenshot(path=str(screenshot_dir / f"normal-{pid}.png"))
+        # The results are above the fold, without scrolling: the verdict and the ω table.
+        for selector in (".k8-results .verdict", ".k8-results table.results th"):
+            box = page.locator(selector).first.bounding_box()
+            assert box is not None and box["y"] + box["height"] <= LAPTOP["height"], (
+                pid, selector, box)
+
+
+def opening_camera(preset_id: str, screen: Screen) -> tuple[np.ndarray, np.ndarray, Any, Any]:
+    preset = PRESETS[preset_id]
+    state = state_from_preset(preset)
+    sc = fit_scales(state, build_body(preset.body))
+    first = analyze(preset.points, preset.velocities, preset.accelerations)
+    fit_angular(sc, first.omega, first.omega_dot)
+    axis = None if first.screw_axis is None else (first.screw_axis.point,
+                                                  first.screw_axis.direction)
+    content = camera_content(sc, state, first.omega, first.omega_dot, axis)
+    eye, target = frame(content, view_direction(state.points(), first.omega, first.omega_dot),
+                        screen, min_distance=MIN_DISTANCE * sc.size)
+    return eye, target, sc, first
+
+
+def to_pixel(screen: Screen, eye: np.ndarray, target: np.ndarray, point: np.ndarray
+             ) -> tuple[float, float]:
+    f = (target - eye) / np.linalg.norm(target - eye)
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r = r / np.linalg.norm(r)
+    u = np.cross(r, f)
+    d = np.asarray(point, float) - eye
+    k = 0.5 * screen.height / np.tan(0.5 * FOV)
+    return (0.5 * screen.width + (d @ r) / (d @ f) * k,
+            0.5 * screen.height - (d @ u) / (d @ f) * k)
+
+
+def shaft_pixels(image: np.ndarray, a: tuple[float, float], b: tuple[float, float],
+                 lo: float, hi: float) -> np.ndarray:
+    """The pixels on the screen segment a→b between fractions lo and hi of its length."""
+    out = []
+    for t in np.linspace(lo, hi, 40):
+        x = a[0] + t * (b[0] - a[0])
+        y = a[1] + t * (b[1] - a[1])
+        out.append(image[int(round(y)), int(round(x))])
+    return np.array(out, float)
+
+
+def legend_colours(page: Any) -> list[tuple[int, int, int]]:
+    """The legend's swatches as the page renders them (computed background colours)."""
+    page.locator(".k8-legend summary").click()
+    colours = page.evaluate("""() => [...document.querySelectorAll('.k8-legend .swatch')]
+        .map(s => getComputedStyle(s).backgroundColor.match(/\\d+/g).slice(0, 3).map(Number))""")
+    page.locator(".k8-legend summary").click()
+    return [tuple(c) for c in colours]
+
+
+def test_velocity_and_omega_arrows_render_in_their_legend_colours(
+        open_at: Any, screenshot_dir: Any) -> None:
+    """Exercise 8.13 on the projector: the shafts of ṗ1 and of ω, sampled on screen where
+    nothing else is drawn over them (handles hidden), are the legend's dark blue and orange.
+    ṗ1 is sampled from 15 % to 75 % of its length, ω from 86 % to 97 %: its inner part is
+    inside the translucent ball and is seen through it, blended with the ball's colour
+    (measured (166, 124, 49) there, 65 units off)."""
+    from PIL import Image
+
+    pid = "exercise-8.13"
+    page = open_at(PROJECTOR)
+    select_preset(page, pid)
+    blue, _, orange = legend_colours(page)[:3]
+    set_checkbox(page, "Show drag handles", False)
+    time.sleep(3.0)
+    path = screenshot_dir / f"colours-{pid}.png"
+    page.screenshot(path=str(path))
+    image = np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+    screen = Screen(PROJECTOR["width"], PROJECTOR["height"], PANEL_PX_PRESENT)
+    eye, target, sc, first = opening_camera(pid, screen)
+    preset = PRESETS[pid]
+    p1 = np.asarray(preset.points[0], float)
+    v1 = to_pixel(screen, eye, target, p1), to_pixel(
+        screen, eye, target, p1 + sc.vector * np.asarray(preset.velocities[0], float))
+    c = np.mean(np.asarray(preset.points, float), axis=0)
+    w = to_pixel(screen, eye, target, c), to_pixel(
+        screen, eye, target, c + sc.angular * np.asarray(first.omega, float))
+
+    for name, (a, b), want, lo, hi in (("ṗ1", v1, blue, 0.15, 0.75),
+                                        ("ω", w, orange, 0.86, 0.97)):
+        pixels = shaft_pixels(image, a, b, lo, hi)
+        dist = np.linalg.norm(pixels - np.asarray(want, float), axis=1)
+        assert np.median(dist) <= 12.0, (name, want, pixels[np.argsort(dist)][::8], dist)
