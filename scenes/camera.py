@@ -37,7 +37,7 @@ class Screen:
     width: float = 1280.0
     height: float = 860.0
     panel: float = PANEL_PX
-    margin: float = 24.0
+    margin: float = 40.0
     """Room kept free at every edge of the drawing (px)."""
     fov: float = FOV
 
@@ -213,7 +213,7 @@ def camera_content(sc: Scales, state: State, omega: np.ndarray | None,
         point, direction = (np.asarray(v, float) for v in axis)
         if np.all(np.isfinite(point)) and np.all(np.isfinite(direction)):
             q = point + float(np.dot(c - point, direction)) * direction
-            reach = 0.8 * sc.size
+            reach = 0.95 * sc.size  # the direction arrow ends 0.95 sizes from the foot
             out.append(np.array([q - reach * direction, q + reach * direction]))
     return np.vstack(out)
 

@@ -130,6 +130,7 @@ def test_screenshots_projector_and_laptop(open_at: Any, screenshot_dir: Any) -> 
     for pid in SHOWN:
         select_preset(page, pid)
         time.sleep(2.5)
+        dismiss_webgl_notice(page)  # it may come late
         page.screenshot(path=str(screenshot_dir / f"present-{pid}.png"))
     page.context.close()
     page = open_at(LAPTOP)
@@ -138,6 +139,7 @@ def test_screenshots_projector_and_laptop(open_at: Any, screenshot_dir: Any) -> 
     for pid in SHOWN:
         select_preset(page, pid)
         time.sleep(2.5)
+        dismiss_webgl_notice(page)
         page.screenshot(path=str(screenshot_dir / f"normal-{pid}.png"))
         # The results are above the fold, without scrolling: the verdict and the ω table.
         for selector in (".k8-results .verdict", ".k8-results table.results th"):
