@@ -168,7 +168,7 @@ def test_project_modules_import_each_other_one_way_only() -> None:
 
 # ------------------------------------------------------------------------------ scenes
 
-SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.nodes",
+SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.camera", "scenes.nodes",
                "scenes.results_html",
                "scenes.exact_jobs", "scenes.presets", "scenes.bodies", "scenes.netaddr",
                "scenes.cli")
@@ -184,8 +184,8 @@ def test_nothing_but_the_app_imports_the_session() -> None:
 def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     graph = _graph()
     scenes = {m: {d for d in deps if d.startswith("scenes.")} for m, deps in graph.items()}
-    assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels",
-                                     "scenes.nodes", "scenes.fastprops"}
+    assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.camera",
+                                     "scenes.labels", "scenes.nodes", "scenes.fastprops"}
     assert scenes["scenes.fastprops"] == set()
     assert scenes["scenes.nodes"] == set()
     assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets",

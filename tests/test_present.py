@@ -194,3 +194,10 @@ def test_a_zero_vectors_handle_is_off_its_point_and_label(server: viser.ViserSer
         assert np.allclose(v, [0.0, 0.0, 0.1 / view.scales.vector])
     finally:
         session.close()
+
+
+def test_the_camera_frames_for_the_panel_as_wide_as_it_is() -> None:
+    from scenes import camera, panel
+
+    assert panel.PRESENT_WIDTH_PX == camera.PANEL_PX_PRESENT
+    assert panel.NORMAL_WIDTH_PX == camera.PANEL_PX
