@@ -8,7 +8,7 @@ speed.
 
 Usage::
 
-    python app.py [--host 127.0.0.1] [--port 8080] [--preset example-8.2.1c]
+    python app.py [--host 127.0.0.1] [--port 8080] [--preset example-8.2.1c] [--present]
 
 then open the printed URL. Every browser tab is its own session (its own data and scene).
 
@@ -64,6 +64,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--proxy-port", type=int, default=DEFAULT_PROXY_PORT,
                         help=f"with --nginx-conf: the port nginx listens on, the one students "
                              f"open (default: {DEFAULT_PROXY_PORT})")
+    parser.add_argument("--present", action="store_true",
+                        help="open every tab in presentation mode (large text and figure, "
+                             "for a projector); the panel can switch it off")
     args = parser.parse_args(argv)
     if args.port is None:
         args.port = SINGLE_PORT if args.workers is None else DEFAULT_FIRST_WORKER_PORT
@@ -107,7 +110,8 @@ def _run_workers(args: argparse.Namespace, ports: list[int]) -> int:
     if args.proxy_port in ports:
         return _fail(f"--proxy-port {args.proxy_port} is one of the workers' ports "
                      f"({ports[0]}–{ports[-1]}): choose other ports")
-    command = worker_command(str(Path(__file__).resolve()), args.host, args.preset)
+    command = worker_command(str(Path(__file__).resolve()), args.host, args.preset,
+                             args.present)
     return run_workers(command, ports, host=args.host,
                        banner=launcher_banner(ports, args.host, args.proxy_port))
 
@@ -188,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
 
     @server.on_client_connect
     def _connect(client: Any) -> None:
-        session = Session(client, presets, args.preset, css=css)
+        session = Session(client, presets, args.preset, css=css, present=args.present)
         with sessions_lock:
             left = client.client_id in departed
             departed.discard(client.client_id)

@@ -230,12 +230,15 @@ def run_workers(command: Command, ports: Sequence[int], *, host: str,
     return status
 
 
-def worker_command(script: str, host: str, preset: str | None) -> Command:
-    """``python <script> --host <host> --port <port> [--preset <preset>]``."""
+def worker_command(script: str, host: str, preset: str | None,
+                   present: bool = False) -> Command:
+    """``python <script> --host <host> --port <port> [--preset <preset>] [--present]``."""
     def command(port: int) -> list[str]:
         argv = [sys.executable, script, "--host", host, "--port", str(port)]
         if preset is not None:
             argv += ["--preset", preset]
+        if present:
+            argv.append("--present")
         return argv
 
     return command

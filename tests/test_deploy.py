@@ -434,3 +434,12 @@ def test_supervisor_kills_a_worker_that_ignores_sigterm(tmp_path: Path) -> None:
     proc = sup.workers[0].proc
     assert proc is not None and proc.returncode == -signal.SIGKILL
     assert time.monotonic() - t0 < 10
+
+
+def test_each_worker_gets_the_launchers_preset_and_presentation_flag() -> None:
+    from scenes.workers import worker_command
+
+    command = worker_command("app.py", "127.0.0.1", "exercise-8.1", present=True)
+    assert command(8082)[1:] == ["app.py", "--host", "127.0.0.1", "--port", "8082",
+                                 "--preset", "exercise-8.1", "--present"]
+    assert "--present" not in worker_command("app.py", "127.0.0.1", None)(8081)
