@@ -18,6 +18,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from scenes.exercise_panel import ExerciseCallbacks, ExercisePanel
 from scenes.results_html import (
     BLOCK_KEYS,
     FIELD_SYMBOLS,
@@ -70,6 +71,8 @@ class PanelCallbacks:
     """The "Show p̈, ω̇" checkbox."""
     field_edited: Callable[[str, int, str], object]
     """(kind, point index, the field's whole text) after the student edited a data field."""
+    show_derivation: Callable[[bool], object] = lambda shown: None
+    """The "Show the steps" checkbox of the derivation section."""
 
 
 def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
@@ -93,7 +96,8 @@ class Panel:
     """GUI handles of one client, created once (preset-independent part) and per preset."""
 
     def __init__(self, client: viser.ClientHandle, presets: Mapping[str, Preset],
-                 callbacks: PanelCallbacks, *, css: str = "") -> None:
+                 callbacks: PanelCallbacks, *, css: str = "",
+                 exercise: ExerciseCallbacks | None = None) -> None:
         self.gui = gui = client.gui
         self.callbacks = callbacks
         self._quiet = 0
@@ -113,6 +117,13 @@ class Panel:
         self.problem = gui.add_folder("Problem")
         with self.problem:
             self.about = gui.add_html("")
+        self.given = gui.add_html("")
+        """Solve mode: the data the question gives (the data fields are not shown)."""
+        self._given_html = ""
+        self.exercise_folder = gui.add_folder("Exercise")
+        self.exercise = ExercisePanel(gui, self.exercise_folder, exercise or ExerciseCallbacks(
+            check=lambda label, text: None, reveal=lambda label: None,
+            explore=lambda: None, solve=lambda: None, download=lambda: None))
         self.reset = gui.add_button("Reset to preset")
         self.reset.on_click(self._on_reset)
         self.drag = gui.add_dropdown("Drag", options=("velocities", "points"),
@@ -129,6 +140,16 @@ class Panel:
         self.results = gui.add_folder(None)
         self._blocks: dict[str, viser.GuiHtmlHandle] = {}
         self._block_html: dict[str, str] = {}
+        self.derivation_folder = gui.add_folder("Derivation (step by step)",
+                                                expand_by_default=False)
+        with self.derivation_folder:
+            self.derivation_toggle = gui.add_checkbox(
+                "Show the steps", initial_value=False,
+                hint="The chapter's computation for the data shown, step by step (computed "
+                     "only while this is ticked)")
+            self.derivation_toggle.on_update(self._on_derivation)
+            self.derivation = gui.add_html("")
+        self._derivation_html = ""
         self.data_folder = gui.add_folder("Data (editable)")
         with self.data_folder:
             self.data_help = gui.add_html(DATA_HELP_HTML)
@@ -177,6 +198,11 @@ class Panel:
             return
         self.callbacks.show_accelerations(self.show_acc.value)
 
+    def _on_derivation(self, event: Any) -> None:
+        if not self._from_user(event):
+            return
+        self.callbacks.show_derivation(bool(self.derivation_toggle.value))
+
     def _field_callback(self, kind: str, index: int) -> Callable[[Any], None]:
         def callback(event: Any) -> None:
             if not self._from_user(event):
@@ -188,17 +214,26 @@ class Panel:
     # ---- per preset ---------------------------------------------------------------------
 
     def build(self, preset: Preset, state: State, drag_modes: Sequence[str], drag_mode: str,
-              show_accelerations: bool) -> None:
-        """Show ``preset``: its text, and one text field per vector of its data."""
+              show_accelerations: bool, *, solve: bool = False) -> None:
+        """Show ``preset``: its text, and one text field per vector of its data (none in
+        Solve mode: the data are fixed, the given ones listed, no worked solutions)."""
         gui = self.gui
         self.units = Units(preset)
+        self.solve_mode = solve
         with self.quiet():
+            self.exercise.build(preset, explore=not solve)
+            for element in (self.reset, self.drag, self.data_folder):
+                element.visible = not solve
+            if self._given_html:
+                self.given.content = self._given_html = ""
+            if self._derivation_html:
+                self.derivation.content = self._derivation_html = ""
             set_value(self.preset, self.id_to_option[preset.id])
             self.drag.options = tuple(drag_modes)
             set_value(self.drag, drag_mode)
-            self.show_acc.visible = "accelerations" in state.vectors
+            self.show_acc.visible = "accelerations" in state.vectors and not solve
             set_value(self.show_acc, show_accelerations)
-            self.about.content = about_html(preset)
+            self.about.content = about_html(preset, solutions=not solve)
             self.errors.content = self._errors_html = ""
             self._show_acc_sent = show_accelerations
             for handle in self.fields.values():
@@ -208,7 +243,7 @@ class Panel:
             self._field_text = {}
             self._field_marked = {}
             with self.data_folder:
-                for kind in state.vectors:
+                for kind in (() if solve else state.vectors):
                     for i, entry in enumerate(state.vectors[kind]):
                         label = field_label(kind, state.labels[i])
                         handle = gui.add_text(
@@ -251,9 +286,24 @@ class Panel:
             if frame.show_accelerations != self._show_acc_sent:
                 set_value(self.show_acc, frame.show_accelerations)
                 self._show_acc_sent = frame.show_accelerations
-            self._show_blocks(results_blocks(frame.results, self.units, frame.exact,
-                                             frame.exact_pending))
+            if frame.solve is None:
+                self._show_blocks(results_blocks(frame.results, self.units, frame.exact,
+                                                 frame.exact_pending))
+            else:  # Solve mode: no results (they would answer the parts)
+                self._show_blocks(())
         self.show_field_errors(frame.errors, state.labels)
+
+    def show_given(self, html: str) -> None:
+        if html != self._given_html:
+            self.given.content = self._given_html = html
+
+    @property
+    def derivation_wanted(self) -> bool:
+        return bool(self.derivation_toggle.value)
+
+    def show_derivation(self, html: str) -> None:
+        if html != self._derivation_html:
+            self.derivation.content = self._derivation_html = html
 
     def _show_blocks(self, blocks: Sequence[tuple[str, str]]) -> None:
         wanted = {key: f'<div class="{RESULTS_CLASS}">{html}</div>' for key, html in blocks}

@@ -481,13 +481,14 @@ def results_html(results: Results, units: Units, exact: ExactForms | None = None
     return f'<div class="k8-results">{body}</div>'
 
 
-def about_html(preset: Preset) -> str:
-    """Title, summary and questions of a preset (all of it escaped: it comes from a file)."""
+def about_html(preset: Preset, solutions: bool = True) -> str:
+    """Title, summary and questions of a preset (all of it escaped: it comes from a file);
+    without ``solutions`` (Solve mode) the worked solutions are left out."""
     parts = "".join(
         f'<li><b>({esc(p.label)})</b> {esc(p.question)}'
         + (f'<details class="solution"><summary>Worked solution</summary>'
            f'<p>{esc(p.explanation.strip())}</p></details>'
-           if getattr(p, "explanation", None) else "")
+           if solutions and getattr(p, "explanation", None) else "")
         + "</li>" for p in preset.parts)
     units = getattr(preset, "units", {}) or {}
     unit_note = ""

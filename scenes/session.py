@@ -29,6 +29,7 @@ back as one more pending input.
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 import time
@@ -44,7 +45,10 @@ from kinematics.errors import ExpressionError
 from kinematics.expressions import parse_vector_text
 from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
+from scenes.derivation_html import derivation_html
+from scenes.exercise_panel import ExerciseCallbacks
 from scenes.panel import Panel, PanelCallbacks
+from scenes.solve import Attempt, given_html, opens_in_solve
 from scenes.state import (
     ExactForms,
     FieldKey,
@@ -53,6 +57,7 @@ from scenes.state import (
     State,
     VectorEntry,
     compute,
+    derivation_of,
     exact_key,
     format_vector,
     state_from_preset,
@@ -124,6 +129,35 @@ class _Exact:
     result: ExactForms | None
 
 
+@dataclass(frozen=True)
+class _Check:
+    label: str
+    text: str
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Reveal:
+    label: str
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Mode:
+    explore: bool
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Download:
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Derivation:
+    shown: bool
+
+
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
@@ -146,6 +180,11 @@ class Session:
         self.drag_mode = "velocities"
         self.show_accelerations = False
         self.errors: dict[FieldKey, ExpressionError] = {}
+        self.attempt: Attempt | None = None
+        """The student's work on the preset's parts (None: the preset has none)."""
+        self.show_derivation = False
+        self._derivation_for: Any = None
+        self._derivation_html = ""
         self.timing = Timing()
         self.renders = 0
         self._body: Body | None = None
@@ -164,7 +203,10 @@ class Session:
                 drag_mode_chosen=self.set_drag_mode,
                 show_accelerations=self.set_show_accelerations,
                 field_edited=self.edit_field,
-            ), css=css)
+                show_derivation=self.set_show_derivation,
+            ), css=css, exercise=ExerciseCallbacks(
+                check=self.check_part, reveal=self.reveal_part, explore=self.to_explore,
+                solve=self.to_solve, download=self.download))
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -189,6 +231,33 @@ class Session:
     def edit_field(self, kind: str, index: int, text: str) -> None:
         """A typed vector (applied by the worker; a bad entry leaves the data unchanged)."""
         self._put(("field", kind, index), _Text(kind, index, str(text), self._epoch))
+
+    def check_part(self, label: str, text: str) -> None:
+        """Check the answer to a part (graded by the worker, on the server)."""
+        self._put(("check", label), _Check(label, str(text), self._epoch))
+
+    def reveal_part(self, label: str) -> None:
+        self._put(("reveal", label), _Reveal(label, self._epoch))
+
+    def to_explore(self) -> None:
+        """Leave Solve mode: everything shown (counts as revealing every part)."""
+        self._put(("mode",), _Mode(True, self._epoch), drop_pending=True)
+
+    def to_solve(self) -> None:
+        """Back to Solve mode: the preset's data again, a new attempt."""
+        self._put(("mode",), _Mode(False, self._epoch), drop_pending=True)
+
+    def download(self) -> None:
+        """"Download my answers": the answer sheet of the attempt, saved by the browser."""
+        self._put(("download",), _Download(self._epoch))
+
+    def set_show_derivation(self, shown: bool) -> None:
+        self._put(("derivation",), _Derivation(bool(shown)))
+
+    @property
+    def solving(self) -> bool:
+        """Solve mode: the data are fixed, only what the attempt allows is shown."""
+        return self.attempt is not None and not self.attempt.explore
 
     def on_gizmo(self, index: int, position: np.ndarray, phase: str) -> None:
         """A drag-handle event (viser's event loop: returns at once)."""
@@ -261,6 +330,28 @@ class Session:
             if isinstance(item, _Preset):
                 self._apply_preset(item.preset_id or self.state.preset_id)
                 recompute = render = schedule_exact = False  # done by the load itself
+            elif isinstance(item, _Mode):
+                if item.epoch == self._epoch and self.attempt is not None:
+                    self._apply_mode(item.explore)
+                    recompute = render = schedule_exact = False
+            elif isinstance(item, _Check | _Reveal):
+                if item.epoch == self._epoch and self.attempt is not None:
+                    try:
+                        if isinstance(item, _Check):
+                            self.attempt.check(item.label, item.text)
+                        else:
+                            self.attempt.reveal(item.label)
+                    except KeyError:
+                        pass  # no such part (a stale or forged event)
+                    render = True
+            elif isinstance(item, _Download):
+                if item.epoch == self._epoch and self.attempt is not None:
+                    self._send_answers()
+            elif isinstance(item, _Derivation):
+                self.show_derivation = item.shown
+                render = True
+            elif self.solving and isinstance(item, _Pose | _Text):
+                pass  # Solve mode: the data are fixed
             elif isinstance(item, _Pose):
                 if item.epoch == self._epoch:
                     moved = self._apply_pose(item)
@@ -331,8 +422,36 @@ class Session:
         self.state = self.state.with_entry(key, VectorEntry(item.text, values, exact))
         return True
 
-    def _apply_preset(self, preset_id: str) -> None:
+    def _send_answers(self) -> None:
+        assert self.attempt is not None
+        doc = self.attempt.document()
+        content = (json.dumps(doc, ensure_ascii=False, indent=2) + "\n").encode("utf-8")
+        try:
+            self.client.send_file_download(f"answers-{self.attempt.preset.id}.json", content)
+        except AttributeError:
+            log.warning("this client cannot download files")
+
+    def _apply_mode(self, explore: bool) -> None:
+        """Explore (the attempt's parts all count as revealed) or Solve again (a new
+        attempt): the preset is shown again in that mode."""
+        assert self.state is not None and self.attempt is not None
+        if explore:
+            self.attempt.to_explore()
+            self._apply_preset(self.state.preset_id, attempt=self.attempt)
+        else:
+            self._apply_preset(self.state.preset_id,
+                               attempt=Attempt(self.presets[self.state.preset_id]))
+
+    def _apply_preset(self, preset_id: str, attempt: Attempt | None = None) -> None:
+        """Show ``preset_id`` from its file's data: an exercise in Solve mode, anything else
+        in Explore (or in the mode of ``attempt``)."""
         preset = self.presets[preset_id]
+        if attempt is None and preset.parts:
+            attempt = Attempt(preset, explore=not opens_in_solve(preset))
+            if attempt.explore:
+                attempt.to_explore()
+        self.attempt = attempt
+        self._derivation_for = None
         try:
             self._body = shared_body(preset.body) if preset.body is not None else None
         except ValueError:
@@ -347,14 +466,15 @@ class Session:
         if self.drag_mode not in self.drag_modes():
             self.drag_mode = self.drag_modes()[0]
         self._new_exact()
-        self.exact_pending = exact_key(self.state) is not None
+        # Solve mode shows no results: nothing exact to compute until Explore.
+        self.exact_pending = exact_key(self.state) is not None and not self.solving
         self.results = compute(self.state, self._body)
         with self.client.atomic():
             self.view.build(self.state, self._body.mesh if self._body is not None else None,
-                            self.drag_mode)
+                            self.drag_mode, handles=not self.solving)
             self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode,
-                             self.show_accelerations)
-            self.view.fit_to_results(self.results)
+                             self.show_accelerations, solve=self.solving)
+            self.view.fit_to_results(self.results, solve=self.solving)
             self._render()
         self._start_exact()
 
@@ -372,14 +492,44 @@ class Session:
     def frame(self) -> Frame:
         """What the browser should show now, as plain data."""
         assert self.results is not None
+        solve = self.attempt.view() if self.attempt is not None else None
         return Frame(self.results, self.exact, self.exact_pending, dict(self.errors),
-                     self.drag_mode, self.show_accelerations, self._dragging)
+                     self.drag_mode, self.show_accelerations, self._dragging, solve)
+
+    def _derivation(self, frame: Frame) -> str:
+        """The derivation section's HTML: computed only while it is shown, and again only
+        when the data changed (decimals, in-process: a few ms)."""
+        if not self.show_derivation:
+            return ""
+        solve = frame.solve
+        if solve is not None:
+            missing = [k for k, flags in solve.given.items() if not all(flags)]
+            if missing:
+                return ('<p class="k8-help">The steps use every datum: answer or reveal the '
+                        "parts that ask for data first.</p>")
+            if not solve.steps:
+                return ('<p class="k8-help">Answer or reveal a part to see the steps that '
+                        "explain it.</p>")
+        key = (frame.results, None if solve is None else solve.steps)
+        if key != self._derivation_for:
+            d = derivation_of(frame.state)
+            self._derivation_html = (
+                derivation_html(d, None if solve is None else solve.steps) if d is not None
+                else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
+            self._derivation_for = key
+        return self._derivation_html
 
     def _render(self) -> None:
         frame = self.frame()
         with self.client.atomic():
             self.view.update(frame)
             self.panel.update(frame)
+            if self.attempt is not None:
+                self.panel.exercise.update(self.attempt)
+            self.panel.show_given(
+                given_html(self.attempt.preset, frame.solve.given)
+                if self.attempt is not None and frame.solve is not None else "")
+            self.panel.show_derivation(self._derivation(frame))
         self.client.flush()
         self.renders += 1
 

@@ -25,11 +25,12 @@ from kinematics.expressions import parse_vector_text
 
 if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
+    from kinematics.derivation import Derivation
     from scenes.presets import Preset
 
 __all__ = ["KINDS", "ExactForms", "FieldKey", "Frame", "Results", "State",
-           "VectorEntry", "compute", "compute_exact", "exact_key", "format_vector",
-           "state_from_preset"]
+           "SolveView", "VectorEntry", "compute", "compute_exact", "derivation_of",
+           "exact_key", "format_vector", "state_from_preset"]
 
 log = logging.getLogger(__name__)
 
@@ -208,6 +209,26 @@ def compute(state: State, body: Body | None) -> Results:
         return Results(state, error=str(exc))
 
 
+def _rows(values: np.ndarray | None) -> list[list[float]] | None:
+    return None if values is None else [[float(x) for x in row] for row in values]
+
+
+def derivation_of(state: State) -> Derivation | None:
+    """The chapter's computation of ``state`` step by step, in decimals (cheap: a few ms;
+    the exact derivation runs sympy and is not done here). None if the core refuses the
+    data."""
+    from kinematics.derivation import derive
+
+    try:
+        if state.wrench:
+            return derive(_rows(state.points()), _rows(state.array("moments")), kind="wrench",
+                          exact=False)
+        return derive(_rows(state.points()), _rows(state.array("velocities")),
+                      _rows(state.array("accelerations")), exact=False)
+    except KinematicsError:
+        return None
+
+
 # ----------------------------------------------------------------------------- exact forms
 
 
@@ -285,6 +306,25 @@ def compute_exact(state: State) -> ExactForms | None:
 
 
 @dataclass(frozen=True)
+class SolveView:
+    """What Solve mode lets the browser see (:meth:`scenes.solve.Attempt.view`); a frame
+    without one (Explore) shows everything."""
+
+    given: Mapping[str, tuple[bool, ...]]
+    """Datum by datum (kind → one flag per point), whether it is given (or was earned)."""
+    elements: frozenset[str]
+    """Scene elements switched on (:data:`scenes.preset_parts.SCENE_ELEMENTS`)."""
+    steps: tuple[str, ...]
+    """Derivation steps of the earned parts."""
+    earned: frozenset[str]
+    """Labels of the parts answered or revealed."""
+
+    def shows(self, kind: str, index: int) -> bool:
+        flags = self.given.get(kind)
+        return flags is None or bool(flags[index])
+
+
+@dataclass(frozen=True)
 class Frame:
     """Everything one render shows, as plain data: ``View.update(frame)`` and
     ``Panel.update(frame)`` draw it and change only what differs from what is shown."""
@@ -299,6 +339,8 @@ class Frame:
     show_accelerations: bool = False
     dragging: int | None = None
     """The handle the student holds: the browser owns its pose, the view leaves it alone."""
+    solve: SolveView | None = None
+    """Solve mode: only what this allows is drawn; None (Explore): everything."""
 
     @property
     def state(self) -> State:

@@ -88,6 +88,8 @@ class View:
         self.projection: Projection | None = None
         """The camera this preset opened with (labels are laid out as it sees them)."""
         self._nodes: list[Node | ArrowBatch] = []
+        self._elements: frozenset[str] | None = None
+        """Solve mode: the scene elements switched on; None: all (Explore)."""
         self._static: list[Any] = []
         self._generation = 0
         self._layout_key: Any = None
@@ -150,10 +152,11 @@ class View:
         self._layout_key = self._layout = None
 
     def build(self, state: State, mesh: trimesh.Trimesh | None,
-              drag_mode: str = "velocities") -> None:
+              drag_mode: str = "velocities", *, handles: bool = True) -> None:
         """Declare this preset's nodes (removing the previous preset's); nothing but the body
-        and the drag handles (placed for ``drag_mode``) is sent before the first
-        :meth:`update`."""
+        and the drag handles (placed for ``drag_mode``; none without ``handles``: Solve mode,
+        where the data are fixed and a handle at an arrow tip would give the arrow away) is
+        sent before the first :meth:`update`."""
         self.clear()
         # A fresh name for every build: the browser keeps the pose of a removed node's name
         # and would give it to a new node of the same name. Top-level names (no "/" inside)
@@ -197,7 +200,7 @@ class View:
         self.gizmos: list[viser.TransformControlsHandle] = []
         self._gizmo_sent: list[Vec3 | None] = []
         kind = drag_mode if drag_mode in state.vectors else "points"
-        for i in range(state.n):
+        for i in range(state.n if handles else 0):
             where = vec3(self.gizmo_position(kind, i, state))
             gizmo = self.scene.add_transform_controls(
                 f"{root}/gizmo/{i}", scale=0.16 * L, disable_rotations=True,
@@ -247,11 +250,12 @@ class View:
         self.verdict.set(position=(float(sc.center[0]), float(sc.center[1]),
                                    float(sc.high[2]) + 0.12 * L))
 
-    def fit_to_results(self, results: Results) -> None:
+    def fit_to_results(self, results: Results, solve: bool = False) -> None:
         """Fit the ω / ω̇ (or force) arrow scales and the camera to a preset's first results.
 
         Done once per preset: during drags the scales stay fixed, so arrows grow and shrink
-        with the values.
+        with the values. ``solve``: the camera looks from where the points alone say (a view
+        along ω would hint at it).
         """
         sc = self.scales
         assert sc is not None
@@ -264,6 +268,8 @@ class View:
                 length = float(np.linalg.norm(vec))
                 if length > 1e-12 * max(1.0, sc.size):
                     setattr(sc, attr, target / length)
+        if solve:
+            omega = omega_dot = None
         self._set_camera(sc, view_direction(results.state.points(), omega, omega_dot))
 
     def _set_camera(self, sc: Scales, direction: np.ndarray) -> None:
@@ -337,6 +343,8 @@ class View:
         state = results.state
         a, w = results.analysis, results.wrench
         show_accelerations = frame.show_accelerations
+        solve = frame.solve
+        self._elements = None if solve is None else solve.elements
         pts = state.points()
         L = sc.size
         off = np.array([0.025, 0.0, 0.025]) * L
@@ -346,9 +354,12 @@ class View:
         # Which pairs disagree (velocities; for a wrench, moments).
         comp = a.velocity if a is not None else (w.compatibility if w is not None else None)
         bad_pairs = {(pc.i, pc.j) for pc in comp.mismatched_pairs} if comp is not None else set()
+        if not self._on("pair_checks"):
+            bad_pairs = set()  # Solve mode: the verdict would answer a part
         bad_points = {k for pair in bad_pairs for k in pair}
         acc_bad_pairs: set[tuple[int, int]] = set()
-        if a is not None and a.acceleration is not None and show_accelerations:
+        if (a is not None and a.acceleration is not None and show_accelerations
+                and self._on("pair_checks")):
             acc_bad_pairs = {(pc.i, pc.j) for pc in a.acceleration.mismatched_pairs}
         acc_bad_points = {k for pair in acc_bad_pairs for k in pair}
 
@@ -359,11 +370,13 @@ class View:
             p = pts[i]
             self.point_nodes[i].show(position=vec3(p))
             self.point_labels[i].show(position=vec3(p + off))
-            self._arrow(self.arrows, p, None if vecs is None else vecs[i], sc.vector,
-                        VERMILLION if i in bad_points else BLUE)
+            given = solve is None or solve.shows(main, i)
+            self._arrow(self.arrows, p, None if vecs is None or not given else vecs[i],
+                        sc.vector, VERMILLION if i in bad_points else BLUE)
+            acc_given = solve is None or solve.shows("accelerations", i)
             self._arrow(self.acc_arrows, p, None if accs is None else accs[i],
                         sc.acceleration, VERMILLION if i in acc_bad_points else SKY,
-                        visible=show_accelerations and accs is not None)
+                        visible=show_accelerations and accs is not None and acc_given)
         self._vector_ends = self.arrows.ends()  # before the ISA's arrows join the batch
 
         dash_sets = []
@@ -381,11 +394,14 @@ class View:
             self.pair_lines.hide()
 
         self._hide_results()
-        if a is not None:
+        if solve is not None and not solve.elements:
+            self.centroid.hide()
+            self.centroid_label.hide()
+        elif a is not None:
             self._update_motion(a, show_accelerations)
         elif w is not None:
             self._update_wrench(w, pts)
-        else:
+        elif solve is None:
             self.verdict.show(text="⚠ " + (results.error or "no result"))
 
         fixed = state.fixed_point
@@ -528,12 +544,12 @@ class View:
         fit = bool(a.omega_is_fit)
         color = PURPLE if fit else ORANGE
         self._labelled_arrow(self.big_arrows, self.omega_label, c, a.omega, sc.angular, color,
-                             text="ω (fit)" if fit else "ω")
+                             visible=self._on("omega"), text="ω (fit)" if fit else "ω")
         self._labelled_arrow(self.big_arrows, self.omega_dot_label, c, a.omega_dot,
-                             sc.angular_acc, SKY, visible=show_acc)
+                             sc.angular_acc, SKY, visible=show_acc and self._on("omega_dot"))
 
         axis = a.screw_axis
-        if axis is not None:
+        if axis is not None and self._on("screw_axis"):
             label = "ISA and ω: best rigid fit (least squares)" if fit else "ISA"
             q = self._axis(axis.point, axis.direction, fit, c, label)
             self.axis_point.show(position=vec3(axis.point), color=color)
@@ -546,7 +562,7 @@ class View:
                     self._tips[self.axis_velocity_label] + np.array([0.02, 0, 0]) * L))
 
         ms = a.min_speed_set
-        if ms is not None and axis is not None:
+        if ms is not None and axis is not None and self._on("min_speed_set"):
             pts = np.asarray(ms.points, float)
             if ms.kind in ("segment_on_axis", "segment_near_axis") and len(pts) == 2:
                 segs = np.asarray(ms.segments, float)
@@ -574,8 +590,12 @@ class View:
             text = " · ".join(t for t in (text, "✖ accelerations incompatible") if t)
         self._headline(text)
 
+    def _on(self, element: str) -> bool:
+        """Whether the scene element is switched on (always in Explore)."""
+        return self._elements is None or element in self._elements
+
     def _headline(self, text: str) -> None:
-        if text:
+        if text and self._on("pair_checks"):
             self.verdict.show(text=text)
         else:
             self.verdict.hide()
@@ -589,15 +609,16 @@ class View:
         self.centroid_label.show(position=vec3(c - np.array([0.02, 0, 0.02]) * L))
         fit = not w.compatible
         color = PURPLE if fit else ORANGE
-        if w.line_point is None or w.line_direction is None:
+        if w.line_point is None or w.line_direction is None or not self._on("line_of_action"):
             self._labelled_arrow(self.big_arrows, self.omega_label, c, w.force, sc.angular,
-                                 color, text="f")
+                                 color, visible=self._on("force"), text="f")
         else:
             label = ("line of action — best fit (least squares)" if fit
                      else "line of action (least moment)")
             q = self._axis(w.line_point, w.line_direction, fit, c, label)
             self._labelled_arrow(self.big_arrows, self.omega_label, q, w.force, sc.angular,
-                                 color, text="f" + (" — best fit" if fit else ""))
+                                 color, visible=self._on("force"),
+                                 text="f" + (" — best fit" if fit else ""))
             self.axis_point.show(position=vec3(w.line_point), color=color)
             self.axis_point_label.show(
                 text="P₀′", position=vec3(w.line_point + np.array([0.02, 0, -0.02]) * L))

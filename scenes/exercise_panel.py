@@ -1,0 +1,187 @@
+"""The exercise section of the panel: one answer field per part, Check and Reveal, the mode.
+
+GUI handles only: what each part shows comes from :mod:`scenes.solve` (an
+:class:`~scenes.solve.Attempt`, graded by the session on the server), what the student does
+goes out through :class:`ExerciseCallbacks`. The answer and the worked solution of a part are
+written into the page only once the part is earned (answered, revealed, or Explore); before
+that its element is empty. Every element's HTML is sent only when it changes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from scenes.results_html import esc
+from scenes.solve import UNANSWERED, answer_html, feedback_html, hint_of, solution_html
+
+if TYPE_CHECKING:
+    import viser
+
+    from scenes.presets import Part, Preset
+    from scenes.solve import Attempt
+
+MODE_SOLVE_HTML = (
+    '<div class="k8-mode" data-mode="solve"><b>✎ Solve mode</b> — only what the question gives '
+    "is shown. Answer each part and press Check; Reveal shows a part's worked solution.</div>")
+MODE_EXPLORE_HTML = (
+    '<div class="k8-mode" data-mode="explore"><b>🔍 Explore</b> — everything is shown; drag the '
+    "handles or edit the data.</div>")
+
+
+@dataclass(frozen=True)
+class ExerciseCallbacks:
+    """The student's actions (viser's thread pool; never the server's own assignments)."""
+
+    check: Callable[[str, str], object]
+    """(part label, the answer as typed or chosen)."""
+    reveal: Callable[[str], object]
+    explore: Callable[[], object]
+    solve: Callable[[], object]
+    """Back to Solve mode: the attempt starts again."""
+    download: Callable[[], object]
+
+
+@dataclass
+class _PartWidgets:
+    part: Part
+    question: viser.GuiHtmlHandle
+    field: Any
+    check: viser.GuiButtonHandle
+    reveal: viser.GuiButtonHandle
+    feedback: viser.GuiHtmlHandle
+    solution: viser.GuiHtmlHandle
+    sent: dict[str, str]
+
+
+def _question_html(part: Part) -> str:
+    prompt = f' <span class="prompt">{esc(part.prompt)}</span>' if part.prompt else ""
+    return (f'<div class="k8-question" data-part="{esc(part.label)}"><b>({esc(part.label)})'
+            f"</b> {esc(part.question)}{prompt}</div>")
+
+
+class ExercisePanel:
+    """The exercise folder's content for one preset (rebuilt per preset and per mode)."""
+
+    def __init__(self, gui: viser.GuiApi, folder: viser.GuiFolderHandle,
+                 callbacks: ExerciseCallbacks) -> None:
+        self.gui = gui
+        self.folder = folder
+        self.callbacks = callbacks
+        self._handles: list[Any] = []
+        self._parts: dict[str, _PartWidgets] = {}
+        self.explore_mode = False
+
+    def clear(self) -> None:
+        for handle in self._handles:
+            handle.remove()
+        self._handles = []
+        self._parts = {}
+
+    def build(self, preset: Preset, explore: bool) -> None:
+        """One block per part of ``preset``; the folder is hidden for a preset without."""
+        self.clear()
+        self.explore_mode = explore
+        self.folder.visible = bool(preset.parts)
+        if not preset.parts:
+            return
+        gui = self.gui
+        with self.folder:
+            self._handles.append(gui.add_html(MODE_EXPLORE_HTML if explore else MODE_SOLVE_HTML))
+            if explore:
+                back = gui.add_button("Back to Solve (start again)", icon=None,
+                                      hint="Hide the results and answer the parts yourself")
+                back.on_click(self._clicked(self.callbacks.solve))
+                self._handles.append(back)
+            else:
+                go = gui.add_button("Explore: show everything",
+                                    hint="Counts as revealing every part")
+                go.on_click(self._clicked(self.callbacks.explore))
+                self._handles.append(go)
+            for part in preset.parts:
+                self._parts[part.label] = self._part(part)
+            download = gui.add_button("Download my answers",
+                                      hint="A JSON file that `python -m kinematics check` "
+                                           "grades")
+            download.on_click(self._clicked(self.callbacks.download))
+            self._handles.append(download)
+
+    def _part(self, part: Part) -> _PartWidgets:
+        gui = self.gui
+        question = gui.add_html(_question_html(part))
+        label = f"({part.label}) answer"
+        field: Any
+        if part.input_kind == "yes_no":
+            field = gui.add_dropdown(label, options=(UNANSWERED, "yes", "no"),
+                                     initial_value=UNANSWERED, hint=part.prompt or None)
+        elif part.input_kind == "choice":
+            field = gui.add_dropdown(label, options=(UNANSWERED, *part.options),
+                                     initial_value=UNANSWERED)
+        else:
+            field = gui.add_text(label, initial_value="", hint=hint_of(part),
+                                 multiline=part.input_kind == "text")
+        check = gui.add_button(f"Check ({part.label})" if part.graded
+                               else f"Done ({part.label}): show the model explanation")
+        check.on_click(self._check(part.label, field))
+        reveal = gui.add_button(f"Reveal ({part.label})", color="gray",
+                                hint="Show this part's answer and worked solution")
+        reveal.on_click(self._reveal(part.label))
+        feedback = gui.add_html("")
+        solution = gui.add_html("")
+        self._handles += [question, field, check, reveal, feedback, solution]
+        return _PartWidgets(part, question, field, check, reveal, feedback, solution, {})
+
+    # ---- callbacks -----------------------------------------------------------------------
+
+    def _clicked(self, action: Callable[[], object]) -> Callable[[Any], None]:
+        def callback(event: Any) -> None:
+            if event.client is not None:
+                action()
+
+        return callback
+
+    def _check(self, label: str, field: Any) -> Callable[[Any], None]:
+        def callback(event: Any) -> None:
+            if event.client is None:
+                return
+            value = str(field.value)
+            self.callbacks.check(label, "" if value == UNANSWERED else value)
+
+        return callback
+
+    def _reveal(self, label: str) -> Callable[[Any], None]:
+        def callback(event: Any) -> None:
+            if event.client is not None:
+                self.callbacks.reveal(label)
+
+        return callback
+
+    # ---- per update ----------------------------------------------------------------------
+
+    def update(self, attempt: Attempt | None) -> None:
+        """Show the attempt: verdicts, attempts, and the earned parts' answers and solutions
+        (only what changed is sent)."""
+        if attempt is None:
+            return
+        earned = attempt.earned()
+        for label, w in self._parts.items():
+            pp = attempt.progress[label]
+            self._set(w, "feedback", feedback_html(w.part, pp))
+            solution = ""
+            if label in earned:
+                solution = answer_html(w.part) + solution_html(w.part)
+            self._set(w, "solution", solution)
+            done = label in earned and (pp.revealed or pp.correct)
+            if w.reveal.disabled != done:
+                w.reveal.disabled = done
+
+    def _set(self, w: _PartWidgets, key: str, html: str) -> None:
+        if w.sent.get(key, "") == html:
+            return
+        handle = w.feedback if key == "feedback" else w.solution
+        handle.content = html
+        w.sent[key] = html
+
+    def labels(self) -> list[str]:
+        return list(self._parts)
