@@ -14,13 +14,21 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from scenes.results_html import esc
-from scenes.solve import UNANSWERED, answer_html, feedback_html, hint_of, solution_html
+from scenes.solve_html import (
+    UNANSWERED,
+    PartProgress,
+    answer_html,
+    feedback_html,
+    hint_of,
+    solution_html,
+)
 
 if TYPE_CHECKING:
+    from collections.abc import Collection, Mapping
+
     import viser
 
     from scenes.presets import Part, Preset
-    from scenes.solve import Attempt
 
 MODE_SOLVE_HTML = (
     '<div class="k8-mode" data-mode="solve"><b>✎ Solve mode</b> — only what the question gives '
@@ -159,14 +167,12 @@ class ExercisePanel:
 
     # ---- per update ----------------------------------------------------------------------
 
-    def update(self, attempt: Attempt | None) -> None:
-        """Show the attempt: verdicts, attempts, and the earned parts' answers and solutions
-        (only what changed is sent)."""
-        if attempt is None:
-            return
-        earned = attempt.earned()
+    def update(self, progress: Mapping[str, PartProgress], earned: Collection[str]) -> None:
+        """Show the attempt (:class:`scenes.solve.Attempt`'s progress and earned parts):
+        verdicts, attempts, and the earned parts' answers and solutions (only what changed
+        is sent)."""
         for label, w in self._parts.items():
-            pp = attempt.progress[label]
+            pp = progress[label]
             self._set(w, "feedback", feedback_html(w.part, pp))
             solution = ""
             if label in earned:

@@ -525,7 +525,7 @@ class Session:
             self.view.update(frame)
             self.panel.update(frame)
             if self.attempt is not None:
-                self.panel.exercise.update(self.attempt)
+                self.panel.exercise.update(self.attempt.progress, self.attempt.earned())
             self.panel.show_given(
                 given_html(self.attempt.preset, frame.solve.given)
                 if self.attempt is not None and frame.solve is not None else "")

@@ -169,7 +169,7 @@ def test_project_modules_import_each_other_one_way_only() -> None:
 # ------------------------------------------------------------------------------ scenes
 
 SCENES_PURE = ("scenes.state", "scenes.labels", "scenes.drawing", "scenes.nodes",
-               "scenes.results_html",
+               "scenes.results_html", "scenes.solve_html", "scenes.solve",
                "scenes.exact_jobs", "scenes.presets", "scenes.bodies", "scenes.netaddr",
                "scenes.cli")
 """The app's modules that must work without viser (plain data, layout, HTML, the data files,
@@ -187,7 +187,13 @@ def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     assert scenes["scenes.view"] <= {"scenes.state", "scenes.drawing", "scenes.labels",
                                      "scenes.nodes"}
     assert scenes["scenes.nodes"] == set()
-    assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets"}
+    assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets",
+                                      "scenes.exercise_panel"}
+    # The exercise section of the panel: HTML helpers only (grading is the session's).
+    assert scenes["scenes.exercise_panel"] <= {"scenes.results_html", "scenes.presets",
+                                               "scenes.solve_html"}
+    assert scenes["scenes.solve_html"] <= {"scenes.results_html", "scenes.presets",
+                                           "scenes.math_text"}
     assert scenes["scenes.state"] <= {"scenes.presets"}, scenes["scenes.state"]
     assert scenes["scenes.results_html"] <= {"scenes.state", "scenes.presets"}
     assert scenes["scenes.labels"] == set()

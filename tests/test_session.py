@@ -279,6 +279,12 @@ def test_every_preset_loads_and_renders(server: viser.ViserServer) -> None:
             s.load_preset(preset_id)
             assert s.wait_idle()
             assert s.results.error is None, (preset_id, s.results.error)
+            # Exercises open in Solve mode: no results, no data fields; Explore shows all.
+            assert s.solving == (preset.kind == "exercise"), preset_id
+            if s.solving:
+                assert s.panel.results_html() == "" and not s.panel.fields, preset_id
+                s.to_explore()
+                assert s.wait_idle() and not s.solving
             html = s.panel.results_html()
             assert "Cannot analyse" not in html
             assert preset.title.split()[0] in s.panel.about.content
@@ -291,6 +297,8 @@ def test_every_preset_loads_and_renders(server: viser.ViserServer) -> None:
 
 def test_trace_singularity_and_collinear_flags(server: viser.ViserServer) -> None:
     with make_session(server, "exercise-8.2") as s:
+        s.to_explore()
+        assert s.wait_idle()
         assert s.results.analysis.trace_form.singular
         assert "singular: D is singular here although the points are not collinear" in \
             s.panel.results_html()

@@ -1,0 +1,184 @@
+"""Solve mode's HTML (pure functions, no viser, no grading): a part's question, the verdict
+of its last answer, its answer and worked solution (written only for earned parts: the panel
+asks for them only then), and the data the question gives.
+
+Everything that comes from the preset file is escaped; math is typeset as MathML.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from kinematics.answer_keys import Grade, Verdict
+from kinematics.display import format_float
+from scenes.math_text import typeset
+from scenes.presets import Part, Preset
+from scenes.results_html import (
+    esc,
+    exact_scalar,
+    exact_vector,
+    field_label,
+    float_vector,
+    number,
+)
+
+__all__ = ["UNANSWERED", "PartProgress", "answer_html", "answer_text", "decimals",
+           "feedback_html", "given_html", "hint_of", "solution_html"]
+
+INPUT_HINTS = {
+    "vector": "x, y, z — exact forms work: sqrt(3)/3, 1/2",
+    "number": "a number, e.g. sqrt(2)/2 or 0.7071",
+    "point_or_segment": "a point x, y, z — or a segment: x, y, z; x, y, z",
+    "line": "a point of the line; a direction: x, y, z; x, y, z",
+    "text": "your explanation (not graded)",
+}
+UNANSWERED = "—"
+"""The first option of a yes/no or choice field: nothing chosen yet."""
+
+
+@dataclass
+class PartProgress:
+    attempts: int = 0
+    """Answers checked that could be read (an unreadable one is not counted)."""
+    response: str = ""
+    """The last readable answer checked (what "Download my answers" saves)."""
+    grade: Grade | None = None
+    """The grade of the last readable answer."""
+    error: Grade | None = None
+    """The last answer could not be read (a specific message); the last grade stays."""
+    correct: bool = False
+    revealed: bool = False
+
+
+def hint_of(part: Part) -> str:
+    return INPUT_HINTS.get(part.input_kind, "")
+
+
+# ----------------------------------------------------------------------------- HTML
+
+
+def feedback_html(part: Part, pp: PartProgress) -> str:
+    """The verdict of the last answer (icon and words), the attempts, a parse error."""
+    out = []
+    if pp.error is not None:
+        out.append(f'<div class="verdict warn" role="alert"><span class="icon" '
+                   f'aria-hidden="true">⚠</span> <b>Cannot read this answer:</b> '
+                   f"{esc(pp.error.message)}</div>")
+    g = pp.grade
+    if g is not None:
+        if g.verdict is Verdict.UNGRADED:
+            out.append('<div class="verdict info" role="status"><span class="icon" '
+                       'aria-hidden="true">✎</span> <b>Noted (not graded)</b> — compare '
+                       "with the model explanation.</div>")
+        elif g.correct:
+            out.append('<div class="verdict ok" role="status"><span class="icon" '
+                       'aria-hidden="true">✔</span> <b>Correct.</b></div>')
+        else:
+            out.append(f'<div class="verdict bad" role="status"><span class="icon" '
+                       f'aria-hidden="true">✖</span> <b>Not right yet:</b> '
+                       f"{esc(g.message)}</div>")
+    if pp.attempts:
+        s = "" if pp.attempts == 1 else "s"
+        out.append(f'<p class="attempts">{pp.attempts} attempt{s}</p>')
+    return "".join(out)
+
+
+def _joined(parts: Sequence[Any]) -> str:
+    return ", ".join(str(x) for x in parts)
+
+
+def answer_text(part: Part) -> str | None:
+    """The expected answer as a student would type it (None: nothing to type)."""
+    e = part.expected
+    if e is None or part.answer == "text":
+        return None
+    if part.input_kind == "yes_no":
+        return "yes" if part.expected_reply else "no"
+    if part.answer == "choice":
+        return str(e)
+    if part.answer == "line_of_action":
+        return f"{_joined(e['point'])}; {_joined(e['direction'])}"
+    if part.answer == "min_speed_set":
+        return "; ".join(_joined(row) for row in e)
+    if part.input_kind == "vector":
+        return _joined(e)
+    return str(e)
+
+
+def _vector_math(exact: Any, value: Any) -> str:
+    shown = exact_vector(exact) if exact is not None else float_vector(value)
+    if exact is not None:
+        shown += " ≈ " + float_vector(value)
+    return shown
+
+
+def answer_html(part: Part) -> str:
+    """The expected answer (typeset, with decimals, and as typed): for earned parts only."""
+    text = answer_text(part)
+    if text is None:
+        return ""
+    if part.input_kind == "yes_no":
+        math = "<b>" + ("yes" if part.expected_reply else "no") + "</b>"
+    elif part.answer == "choice":
+        math = f"<b>({esc(text)})</b>"
+    elif part.input_kind == "vector":
+        math = _vector_math(part.expected_exact, part.expected_value)
+    elif part.input_kind == "number":
+        if part.expected_exact is not None:
+            math = (exact_scalar(part.expected_exact) + " ≈ "
+                    + number(float(part.expected_value)))
+        else:
+            math = number(float(part.expected_value))
+    elif part.answer == "min_speed_set":
+        values = np.atleast_2d(part.expected_value)
+        exact = part.expected_exact
+        math = " to ".join(_vector_math(None if exact is None else exact[k], row)
+                           for k, row in enumerate(values))
+    else:  # line
+        ev, ex = part.expected_value, part.expected_exact or {}
+        math = (f"through {_vector_math(ex.get('point'), ev['point'])}, along "
+                f"{_vector_math(ex.get('direction'), ev['direction'])}")
+    return (f'<div class="k8-answer"><b>Answer:</b> {math} <span class="typed">(typed: '
+            f"<code>{esc(text)}</code>)</span></div>")
+
+
+def solution_html(part: Part) -> str:
+    """The worked solution, typeset (vectors and matrices as MathML)."""
+    if not part.explanation.strip():
+        return ""
+    return (f'<div class="k8-solution"><b>Worked solution.</b> '
+            f"{typeset(part.explanation.strip())}</div>")
+
+
+def given_html(preset: Preset, given: Mapping[str, Sequence[bool]]) -> str:
+    """The data the question gives (and the earned parts revealed), exact where written."""
+    rows = []
+    for kind in ("points", "velocities", "accelerations", "moments"):
+        values = getattr(preset, kind)
+        if values is None or kind not in given:
+            continue
+        exact = getattr(preset, f"{kind}_exact")
+        for i, label in enumerate(preset.labels):
+            if not given[kind][i]:
+                rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td "
+                            f'class="asked">? — asked for</td></tr>')
+                continue
+            shown = (exact_vector(exact[i]) if exact is not None
+                     else float_vector(values[i]))
+            rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td>{shown}</td></tr>")
+    if preset.fixed_point is not None:
+        shown = (exact_vector(preset.fixed_point_exact)
+                 if preset.fixed_point_exact is not None else float_vector(preset.fixed_point))
+        rows.append(f"<tr><th>fixed point</th><td>{shown}</td></tr>")
+    return (f'<div class="k8-given"><b>Given</b><table>{"".join(rows)}</table>'
+            f'<p class="k8-help">Solve mode: the data are fixed; answer each part below.'
+            f"</p></div>")
+
+
+def decimals(x: float, figures: int) -> str:
+    """``x`` to ``figures`` significant figures as :func:`format_float` writes it."""
+    return format_float(x, figures)
