@@ -29,9 +29,9 @@ from scenes.results_html import (
 __all__ = ["UNANSWERED", "PartProgress", "answer_html", "answer_text", "decimals",
            "feedback_html", "given_html", "hint_of", "solution_html"]
 
-INPUT_HINTS = {
-    "vector": "x, y, z — exact forms work: sqrt(3)/3, 1/2",
-    "number": "a number, e.g. sqrt(2)/2 or 0.7071",
+INPUT_HINTS = {  # no numbers: an example could be some part's answer
+    "vector": "x, y, z — exact forms work: a/b, sqrt(n)/m",
+    "number": "a number, exact (a/b, sqrt(n)/m) or a decimal",
     "point_or_segment": "a point x, y, z — or a segment: x, y, z; x, y, z",
     "line": "a point of the line; a direction: x, y, z; x, y, z",
     "text": "your explanation (not graded)",
