@@ -427,7 +427,9 @@ class Session:
         doc = self.attempt.document()
         content = (json.dumps(doc, ensure_ascii=False, indent=2) + "\n").encode("utf-8")
         try:
-            self.client.send_file_download(f"answers-{self.attempt.preset.id}.json", content)
+            # save_immediately: saved at once (else viser only shows a link in a notice).
+            self.client.send_file_download(f"answers-{self.attempt.preset.id}.json", content,
+                                           save_immediately=True)
         except AttributeError:
             log.warning("this client cannot download files")
 

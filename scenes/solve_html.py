@@ -14,20 +14,13 @@ from typing import Any
 import numpy as np
 
 from kinematics.answer_keys import Grade, Verdict
-from kinematics.display import format_float
-from scenes.math_text import typeset
+from kinematics.display import exact_text, format_float, mathml
+from scenes.math_text import math_element, typeset
 from scenes.presets import Part, Preset
-from scenes.results_html import (
-    esc,
-    exact_scalar,
-    exact_vector,
-    field_label,
-    float_vector,
-    number,
-)
+from scenes.results_html import esc, exact_scalar, field_label, float_vector, number
 
 __all__ = ["UNANSWERED", "PartProgress", "answer_html", "answer_text", "decimals",
-           "feedback_html", "given_html", "hint_of", "solution_html"]
+           "feedback_html", "given_html", "hint_of", "row_vector", "solution_html"]
 
 INPUT_HINTS = {  # no numbers: an example could be some part's answer
     "vector": "x, y, z — exact forms work: a/b, sqrt(n)/m",
@@ -84,7 +77,7 @@ def feedback_html(part: Part, pp: PartProgress) -> str:
     if pp.attempts:
         s = "" if pp.attempts == 1 else "s"
         out.append(f'<p class="attempts">{pp.attempts} attempt{s}</p>')
-    return "".join(out)
+    return f'<div class="k8-feedback">{"".join(out)}</div>' if out else ""
 
 
 def _joined(parts: Sequence[Any]) -> str:
@@ -109,8 +102,16 @@ def answer_text(part: Part) -> str | None:
     return str(e)
 
 
+def row_vector(exprs: Sequence[Any]) -> str:
+    """An exact vector as a row "(½, √3/2, 0)" in MathML (short enough for one line of the
+    panel; the results' column vectors take five)."""
+    inner = "<mo>,</mo>".join(mathml(x) for x in exprs)
+    plain = "(" + ", ".join(exact_text(x) for x in exprs) + ")"
+    return math_element(f"<mrow><mo>(</mo>{inner}<mo>)</mo></mrow>", plain)
+
+
 def _vector_math(exact: Any, value: Any) -> str:
-    shown = exact_vector(exact) if exact is not None else float_vector(value)
+    shown = row_vector(exact) if exact is not None else float_vector(value)
     if exact is not None:
         shown += " ≈ " + float_vector(value)
     return shown
@@ -167,11 +168,10 @@ def given_html(preset: Preset, given: Mapping[str, Sequence[bool]]) -> str:
                 rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td "
                             f'class="asked">? — asked for</td></tr>')
                 continue
-            shown = (exact_vector(exact[i]) if exact is not None
-                     else float_vector(values[i]))
+            shown = row_vector(exact[i]) if exact is not None else float_vector(values[i])
             rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td>{shown}</td></tr>")
     if preset.fixed_point is not None:
-        shown = (exact_vector(preset.fixed_point_exact)
+        shown = (row_vector(preset.fixed_point_exact)
                  if preset.fixed_point_exact is not None else float_vector(preset.fixed_point))
         rows.append(f"<tr><th>fixed point</th><td>{shown}</td></tr>")
     return (f'<div class="k8-given"><b>Given</b><table>{"".join(rows)}</table>'

@@ -79,14 +79,22 @@ def wait_verdict(page: Any, starts: str, timeout: float = 15_000) -> None:
         arg=starts, timeout=timeout)
 
 
-def select_preset(page: Any, preset_id: str) -> None:
-    """Pick a preset in the dropdown, as a student does, and wait until the panel shows it."""
+def select_preset(page: Any, preset_id: str, *, explore: bool = True) -> None:
+    """Pick a preset in the dropdown, as a student does, and wait until the panel shows it.
+    An exercise opens in Solve mode (no results): with ``explore`` it is switched to Explore
+    (everything shown), as the student does with the "Explore: show everything" button."""
     option = preset_option(PRESETS[preset_id])
     page.get_by_label("Preset", exact=True).click()
     page.get_by_role("option", name=option, exact=True).click()
     page.wait_for_function(
         """t => { const e = document.querySelector('.k8-about .title');
                   return e && e.innerText.trim() === t; }""", arg=option)
+    if PRESETS[preset_id].kind == "exercise":
+        page.wait_for_selector('.k8-mode[data-mode="solve"]', state="attached")
+        if not explore:
+            return
+        page.get_by_role("button", name="Explore: show everything").click()
+        page.wait_for_selector('.k8-mode[data-mode="explore"]', state="attached")
     page.wait_for_selector(".k8-results .verdict", state="attached")
 
 
