@@ -47,6 +47,10 @@ HEADER_HTML = (
     '<div class="k8-header"><b>Rigid-body motion from point data</b> — Angeles, '
     "<i>Fundamentals of Robotic Mechanical Systems</i>, ch. 8. Drag the handles at the "
     "arrow tips, or type exact values below (e.g. <code>sqrt(2)/2, 0, -1/2</code>).</div>")
+HEADER_SOLVE_HTML = (
+    '<div class="k8-header"><b>Rigid-body motion from point data</b> — Angeles, '
+    "<i>Fundamentals of Robotic Mechanical Systems</i>, ch. 8. Answer the parts of the "
+    "exercise below; the scene shows what the question gives.</div>")
 DATA_HELP_HTML = (
     '<div class="k8-help">One vector per field: three values separated by commas. '
     "Exact forms work: <code>1/2</code>, <code>sqrt(3)/6</code>, "
@@ -224,6 +228,9 @@ class Panel:
             self.exercise.build(preset, explore=not solve)
             for element in (self.reset, self.drag, self.data_folder):
                 element.visible = not solve
+            header = HEADER_SOLVE_HTML if solve else HEADER_HTML
+            if self.header.content != header:
+                self.header.content = header
             if self._given_html:
                 self.given.content = self._given_html = ""
             if self._derivation_html:

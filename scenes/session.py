@@ -512,13 +512,14 @@ class Session:
             if not solve.steps:
                 return ('<p class="k8-help">Answer or reveal a part to see the steps that '
                         "explain it.</p>")
-        key = (frame.results, None if solve is None else solve.steps)
-        if key != self._derivation_for:
+        steps = None if solve is None else solve.steps
+        last = self._derivation_for
+        if last is None or last[0] is not frame.state or last[1] != steps:
             d = derivation_of(frame.state)
             self._derivation_html = (
                 derivation_html(d, None if solve is None else solve.steps) if d is not None
                 else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
-            self._derivation_for = key
+            self._derivation_for = (frame.state, steps)  # states are never changed in place
         return self._derivation_html
 
     def _render(self) -> None:

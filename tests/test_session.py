@@ -380,3 +380,59 @@ def test_app_serves_and_stops(tmp_path: Any) -> None:
         _, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
     assert "Traceback" not in err
+
+
+# ----------------------------------------------------------------------------- Solve mode
+
+
+def test_solve_mode_fixes_the_data_and_explore_shows_them(server: viser.ViserServer) -> None:
+    with make_session(server, "exercise-8.1") as s:
+        assert s.solving and not s.view.gizmos and not s.panel.fields
+        assert s.panel.results_html() == ""
+        assert "asked for" in s.panel.given.content
+        before = s.state
+        s.edit_field("velocities", 1, "0, 0, 0")  # a forged edit: ignored in Solve mode
+        assert s.wait_idle() and s.state is before
+        s.check_part("a", "1, 0, 0")
+        assert s.wait_idle() and s.attempt is not None and s.attempt.progress["a"].correct
+        assert s.panel.given.content.count("asked for") == 1
+        s.to_explore()
+        assert s.wait_idle() and not s.solving and s.view.gizmos and s.panel.fields
+        assert "Velocities compatible" in s.panel.results_html()
+        assert s.panel.given.content == ""
+        s.to_solve()
+        assert s.wait_idle() and s.solving
+        assert s.attempt is not None and s.attempt.earned() == set()
+
+
+def test_derivation_is_computed_only_while_shown(server: viser.ViserServer,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    import scenes.session as session_module
+
+    calls: list[Any] = []
+    real = session_module.derivation_of
+    monkeypatch.setattr(session_module, "derivation_of",
+                        lambda state: calls.append(state) or real(state))
+    with make_session(server, "example-8.2.1c") as s:
+        tip = s.view.gizmo_position("velocities", 0, s.state)
+        for k in range(5):
+            fire_gizmo(s, 0, tip + 0.01 * (k + 1), "update")
+            assert s.wait_idle()
+        assert calls == [] and s.panel.derivation.content == ""
+        s.set_show_derivation(True)
+        assert s.wait_idle() and len(calls) == 1
+        assert 'class="k8-derivation"' in s.panel.derivation.content
+        s.set_show_accelerations(True)  # the data did not change: not derived again
+        assert s.wait_idle() and len(calls) == 1
+        fire_gizmo(s, 0, tip + 0.2, "update")
+        assert s.wait_idle() and len(calls) == 2
+    with make_session(server, "exercise-8.1") as s:
+        s.set_show_derivation(True)
+        assert s.wait_idle()
+        assert "Answer or reveal" in s.panel.derivation.content or "answer or reveal" in \
+            s.panel.derivation.content
+        for label in ("a", "c", "d"):
+            s.reveal_part(label)
+        assert s.wait_idle()
+        html = s.panel.derivation.content
+        assert 'data-step="robust"' in html and 'data-step="screw_axis"' not in html

@@ -36,7 +36,9 @@ def page_at(browser: Any, app_url: str) -> Iterator[Any]:
         page = context.new_page()
         page.set_default_timeout(30_000)
         page.goto(app_url)
-        page.wait_for_selector(".k8-results .verdict", state="attached")
+        # A 1920×1080 tab renders in software (SwiftShader) on a shared 2-core machine: its
+        # first frame may take long.
+        page.wait_for_selector(".k8-results .verdict", state="attached", timeout=120_000)
         dismiss_webgl_notice(page)
         return page
 

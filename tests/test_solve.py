@@ -1,0 +1,112 @@
+"""Solve mode's attempt (scenes/solve.py) and its HTML (scenes/solve_html.py), without a
+browser: what a part earns, what the attempt lets be shown, what is written for the student.
+"""
+
+from __future__ import annotations
+
+import json
+
+from kinematics.answer_keys import Verdict
+from scenes.answer_sheet import grade_answers, sheet_from_data
+from scenes.presets import load_presets
+from scenes.solve import Attempt, opens_in_solve
+from scenes.solve_html import answer_html, feedback_html, given_html, solution_html
+
+PRESETS = load_presets()
+EX = PRESETS["exercise-8.1"]
+
+
+def test_exercises_open_in_solve_examples_and_demos_in_explore() -> None:
+    for preset in PRESETS.values():
+        assert opens_in_solve(preset) == (preset.kind == "exercise"), preset.id
+
+
+def test_exercise_8_1_gives_p1_dot_only_and_nothing_computed() -> None:
+    view = Attempt(EX).view()
+    assert view is not None
+    assert view.given["velocities"] == (True, False, False)
+    assert view.given["points"] == (True, True, True)
+    assert view.elements == frozenset() and view.steps == () and view.earned == frozenset()
+
+
+def test_a_wrong_answer_counts_an_attempt_and_earns_nothing() -> None:
+    a = Attempt(EX)
+    g = a.check("a", "1, 0, 1")
+    assert g.verdict is Verdict.WRONG and g.components == (2,)
+    assert a.progress["a"].attempts == 1 and a.earned() == set()
+    html = feedback_html(EX.part("a"), a.progress["a"])
+    assert "✖" in html and "Not right yet" in html and "1 attempt" in html
+    assert "1, 0, 0" not in html and "(1, 0, 0)" not in html
+
+
+def test_unreadable_answer_is_an_error_and_the_last_grade_stays() -> None:
+    a = Attempt(EX)
+    a.check("a", "1, 0, 1")
+    g = a.check("a", "1, 0,")
+    assert g.verdict is Verdict.UNPARSABLE
+    pp = a.progress["a"]
+    assert pp.attempts == 1 and pp.grade is not None and pp.grade.verdict is Verdict.WRONG
+    assert pp.response == "1, 0, 1"  # what "Download my answers" saves
+    html = feedback_html(EX.part("a"), pp)
+    assert "⚠" in html and "Component 3 is empty" in html and "Not right yet" in html
+
+
+def test_right_answer_earns_the_part_and_its_datum() -> None:
+    a = Attempt(EX)
+    assert a.check("a", "1, 0, 0").correct
+    view = a.view()
+    assert view is not None and view.earned == {"a"}
+    assert view.given["velocities"] == (True, True, False)
+    assert "✔" in feedback_html(EX.part("a"), a.progress["a"])
+
+
+def test_reveal_switches_on_the_parts_elements_and_steps() -> None:
+    a = Attempt(EX)
+    a.reveal("e")
+    view = a.view()
+    assert view is not None
+    assert view.elements == {"screw_axis", "min_speed_set"}
+    assert "screw_axis" in view.steps and "centroid" in view.steps
+    assert view.given["velocities"] == (True, False, False)  # (e) reveals no datum
+
+
+def test_free_text_is_not_graded_and_earns_the_model_explanation() -> None:
+    a = Attempt(EX)
+    g = a.check("b", "Because the edge P2P3 would shrink.")
+    assert g.verdict is Verdict.UNGRADED and a.earned() == {"b"}
+    assert "not graded" in feedback_html(EX.part("b"), a.progress["b"])
+
+
+def test_explore_reveals_everything() -> None:
+    a = Attempt(EX)
+    a.to_explore()
+    assert a.view() is None and a.earned() == {p.label for p in EX.parts}
+
+
+def test_answer_and_solution_html() -> None:
+    d = answer_html(EX.part("d"))
+    assert 'aria-label="(−2√2/3, 0, −2√3/3)"' in d and "−0.9428" in d
+    assert "<code>-2*sqrt(2)/3, 0, -2*sqrt(3)/3</code>" in d
+    assert "Worked solution" in solution_html(EX.part("d"))
+    assert answer_html(EX.part("b")) == ""  # free text: no answer to show
+    assert "yes" in answer_html(PRESETS["exercise-8.2"].part("a")) or "no" in answer_html(
+        PRESETS["exercise-8.2"].part("a"))
+
+
+def test_given_html_lists_the_asked_data_as_asked() -> None:
+    html = given_html(EX, EX.given)
+    assert html.count("asked for") == 2
+    assert 'aria-label="(0, √3/3, √6/3)"' in html  # ṗ1 exact, as given
+    assert "2√3/3" not in html  # ṗ3 = (1, 2√3/3, 0) is asked for
+
+
+def test_download_document_is_what_check_grades() -> None:
+    a = Attempt(EX)
+    a.check("a", "1, 0, 0")
+    a.check("d", "0, 0, 1")
+    doc = json.loads(json.dumps(a.document()))
+    assert doc == {"preset": "exercise-8.1", "answers": {"a": "1, 0, 0", "d": "0, 0, 1"}}
+    sheet = sheet_from_data(doc, "answers.json")
+    report = grade_answers(EX, sheet.answers)
+    verdicts = {r.label: r.verdict for r in report.parts}
+    assert verdicts["a"] == "correct" and verdicts["d"] == "wrong"
