@@ -61,6 +61,7 @@ class _PartWidgets:
     feedback: viser.GuiHtmlHandle
     solution: viser.GuiHtmlHandle
     sent: dict[str, str]
+    earned_html: str | None = None
 
 
 def _question_html(part: Part) -> str:
@@ -174,10 +175,12 @@ class ExercisePanel:
         for label, w in self._parts.items():
             pp = progress[label]
             self._set(w, "feedback", feedback_html(w.part, pp))
-            solution = ""
             if label in earned:
-                solution = answer_html(w.part) + solution_html(w.part)
-            self._set(w, "solution", solution)
+                if w.earned_html is None:  # typeset once per build, not on every drag
+                    w.earned_html = answer_html(w.part) + solution_html(w.part)
+                self._set(w, "solution", w.earned_html)
+            else:
+                self._set(w, "solution", "")
             done = label in earned and (pp.revealed or pp.correct)
             if w.reveal.disabled != done:
                 w.reveal.disabled = done
