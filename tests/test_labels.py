@@ -203,6 +203,9 @@ def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
     try:
         for pid in PRESETS:
             with make_session(server, pid) as s:
+                if s.solving:  # an exercise opens in Solve mode: its full scene is Explore's
+                    s.to_explore()
+                    assert s.wait_idle()
                 v = s.view
                 assert v.projection is not None
                 placed, others = [], []
