@@ -543,6 +543,10 @@ class DragProbe:
     model: SceneModel
     tolerance: float = 1e-5
     """Relative to the pose's size (float32 round-off is ~1e-7)."""
+    offset: np.ndarray | None = None
+    """The handle's offset from the tip of its arrow (the app moves the handle of a vector too
+    short to grab off its point's label, and keeps that offset while it is held): the arrow's
+    tip is then at the pose minus this."""
     latencies: list[float] = field(default_factory=list)
     scene_latencies: list[float] = field(default_factory=list)
     pending: deque[_Pending] = field(default_factory=deque)
@@ -581,6 +585,8 @@ class DragProbe:
         """Index in ``pending`` of the latest pose some tip sits at, else -1."""
         for k in range(len(self.pending) - 1, -1, -1):
             pos = self.pending[k].position
+            if self.offset is not None:
+                pos = pos - self.offset
             tol = self.tolerance * max(1.0, float(np.max(np.abs(pos))))
             if np.any(np.max(np.abs(tips - pos), axis=1) <= tol):
                 return k

@@ -101,6 +101,10 @@ def html_contents(message: dict[str, Any], model: SceneModel) -> Iterator[str]:
             yield content
 
 
+EXPLORE = "Explore: show everything"
+"""The button that leaves Solve mode (scenes/exercise_panel.py)."""
+
+
 @dataclass
 class Findings:
     """What went wrong, across all students (each entry a sentence for the report)."""
@@ -236,6 +240,24 @@ class Student:
             return None
         return batch[index] if 0 <= index < len(batch) else None
 
+    def handle_offset(self, index: int, base: np.ndarray) -> np.ndarray | None:
+        """How far handle ``index`` (at ``base``) sits from its arrow's tip: None (at the tip)
+        when point ``index`` has a drawn arrow; else its vector is too short to draw and the
+        app moves the handle off the point's label, keeping that offset while it is held: the
+        offset from the point itself."""
+        points = [n for n in self.model.nodes if n.endswith(f"_point{index}")]
+        if not points:
+            return None
+        point = np.array(self.model.nodes[points[-1]].position, dtype=float)
+        try:
+            batch = self.model.velocity_arrows()
+        except KeyError:
+            return base - point
+        tol = 1e-5 * max(1.0, float(np.max(np.abs(point))))
+        if np.any(np.max(np.abs(batch[:, 0] - point), axis=1) <= tol):
+            return None
+        return base - point
+
     def field_value(self, label: str) -> str:
         return str(self.model.gui_by_label(label)[1].value)
 
@@ -255,7 +277,7 @@ class Student:
         arrow = self.handle_arrow(index)
         if arrow is not None:  # a quarter of the handle's arrow
             radius = max(1e-3, 0.25 * float(np.linalg.norm(arrow[1] - arrow[0])))
-        probe = DragProbe(self.model)
+        probe = DragProbe(self.model, offset=self.handle_offset(index, base))
         client.add_listener(probe.on_frame)
         phase = self.rng.uniform(0, 1000)
         await client.drag_start(gizmo)
@@ -286,6 +308,11 @@ class Student:
             if answer_within is not None:
                 await client.wait_for(lambda: not probe.pending, answer_within,
                                       f"the replies to {poses} poses of a drag")
+        except TimeoutError as exc:
+            seen = [("arrow" if p.arrow_at is not None else "no arrow")
+                    + ("+results" if p.html_at is not None else ", no results change")
+                    for p in probe.pending]
+            raise TimeoutError(f"{exc} ({'; '.join(seen)})") from None
         finally:
             client.remove_listener(probe.on_frame)
         self.findings.actions["drag" if type_after is None else "drag+type"] += 1
@@ -316,6 +343,26 @@ class Student:
                               f"the preset {choice!r} to be shown")
         await client.wait_quiet(0.5, 60.0)
         self.findings.actions["preset"] += 1
+        # An exercise opens in Solve mode (fixed data, no handles): most students explore.
+        if self.rng.random() < 0.7:
+            await self.explore()
+
+    async def explore(self) -> None:
+        """Press "Explore: show everything" if the tab shows an exercise in Solve mode."""
+        client = self.client
+        assert client is not None
+        try:
+            uuid, _ = self.model.gui_by_label(EXPLORE)
+        except KeyError:
+            return
+        if self.model.gizmos():
+            return  # already exploring (the button of an earlier build)
+        before = client.traffic.frames
+        await client.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
+        await client.wait_for(lambda: client.traffic.frames > before, 60.0,
+                              "a reply to pressing Explore")
+        await client.wait_quiet(0.5, 60.0)
+        self.findings.actions["explore"] += 1
 
     async def reconnect(self) -> None:
         await self.close()
@@ -336,8 +383,11 @@ class Student:
             await self.type_into(self.rng.choice(fields), self.valid_text(), "type valid")
         elif roll < 0.85 and fields:
             await self.type_into(self.rng.choice(fields), self.hostile_text(), "type hostile")
-        elif roll < 0.93:
-            await self.pick_preset()
+        elif roll < 0.93 or not gizmos:
+            if not gizmos and not fields and self.rng.random() < 0.5:
+                await self.explore()
+            else:
+                await self.pick_preset()
         else:
             await self.reconnect()
         await asyncio.sleep(self.rng.uniform(0.1, 0.5))
@@ -382,11 +432,17 @@ class Student:
                          f", {(when - since) * 1e3:.0f} ms after its handle was released")
                 f.lost.append(f"student {self.cid}: field {label} shows {shown[:60]!r}, "
                               f"last typed {text[:60]!r}{after}")
-        # 2. The tab answers a drag (its reply: the arrow at the pose and the results).
+        # 2. The tab answers a drag (its reply: the arrow at the pose and the results); an
+        #    exercise in Solve mode has no handles: explore it first.
         try:
+            await self.explore()
             await self.drag(0, 3, answer_within=timeout)
         except (TimeoutError, ConnectionError, KeyError) as exc:
-            f.unanswered.append(f"student {self.cid}: {exc}")
+            try:
+                on = f" (on {self.field_value('Preset')!r})"
+            except KeyError:
+                on = ""
+            f.unanswered.append(f"student {self.cid}: {exc}{on}")
             return
         # 3. Typed right after the release: that value stays, not the released pose.
         main = self.main_field(0)

@@ -37,10 +37,16 @@ def server() -> Iterator[viser.ViserServer]:
 
 
 def session_for(server: viser.ViserServer, preset_id: str, present: bool = False) -> Session:
+    """A session on ``preset_id`` in Explore mode (an exercise opens in Solve mode, which shows
+    only what the question gives: these tests look at the whole figure)."""
     server.scene.reset()
     server.gui.reset()
-    return Session(FakeClient(server), PRESETS, preset_id,  # type: ignore[arg-type]
-                   present=present)
+    session = Session(FakeClient(server), PRESETS, preset_id,  # type: ignore[arg-type]
+                      present=present)
+    if session.solving:
+        session.to_explore()
+        assert session.wait_idle() and not session.solving
+    return session
 
 
 # ----------------------------------------------------------------------------- colours

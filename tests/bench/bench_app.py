@@ -457,12 +457,13 @@ def fig_browser(target: Target, s: Settings, table: Table) -> None:
     """One real headless chromium page on a fresh server."""
     from playwright.sync_api import ViewportSize, sync_playwright
 
-    from tests.conftest import CHROMIUM, CHROMIUM_ARGS, VIEWPORT, dismiss_webgl_notice
+    from tests.chromium import find_chromium
+    from tests.conftest import CHROMIUM_ARGS, VIEWPORT, dismiss_webgl_notice
 
     server = start_server(target.script, name=target.name)
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = pw.chromium.launch(executable_path=find_chromium(), args=CHROMIUM_ARGS)
             try:
                 viewport = ViewportSize(width=VIEWPORT["width"], height=VIEWPORT["height"])
                 page = browser.new_context(viewport=viewport).new_page()
