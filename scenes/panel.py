@@ -148,10 +148,6 @@ class Panel:
         self.given = gui.add_html("")
         """Solve mode: the data the question gives (the data fields are not shown)."""
         self._given_html = ""
-        self.exercise_folder = gui.add_folder("Exercise")
-        self.exercise = ExercisePanel(gui, self.exercise_folder, exercise or ExerciseCallbacks(
-            check=lambda label, text: None, reveal=lambda label: None,
-            explore=lambda: None, solve=lambda: None, download=lambda: None))
         self.reset = gui.add_button("Reset to preset")
         self.reset.on_click(self._on_reset)
         self.drag = gui.add_dropdown("Drag", options=("velocities", "points"),
@@ -175,6 +171,12 @@ class Panel:
         self.results = gui.add_folder(None)
         self._blocks: dict[str, viser.GuiHtmlHandle] = {}
         self._block_html: dict[str, str] = {}
+        # The exercise's parts after the results (Solve mode shows no results: they follow the
+        # given data; in Explore the results stay above the fold at 1280×720).
+        self.exercise_folder = gui.add_folder("Exercise")
+        self.exercise = ExercisePanel(gui, self.exercise_folder, exercise or ExerciseCallbacks(
+            check=lambda label, text: None, reveal=lambda label: None,
+            explore=lambda: None, solve=lambda: None, download=lambda: None))
         self.derivation_folder = gui.add_folder("Derivation (step by step)",
                                                 expand_by_default=False)
         with self.derivation_folder:
