@@ -85,6 +85,9 @@ def measure(events: int) -> None:
     try:
         for pid in PRESETS:
             with make_session(server, pid) as s:
+                if getattr(s, "solving", False):  # an exercise opens in Solve mode: no handles
+                    s.to_explore()
+                    s.wait_idle()
                 tip = s.view.gizmo_position("velocities", 0, s.state)
                 fire_gizmo(s, 0, tip, "start")
                 sizes, counts = [], []
