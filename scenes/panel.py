@@ -204,6 +204,10 @@ class Panel:
         they are not written back (the browser shows them, or a newer edit is on its way)."""
         self._field_written: dict[FieldKey, float] = {}
         """When the panel last wrote each field (``time.monotonic()``)."""
+        self._field_seen: dict[FieldKey, str] = {}
+        """Each field's text in the data of the last frame shown: a frame writes a field only
+        when its data changed (a frame computed before the student's edit arrived, shown
+        after it, is no write: its data are the same as before)."""
         self._field_echo: set[FieldKey] = set()
         """Fields the student edited within :data:`CROSSING` of a write by the panel: the
         write may have reached the browser after the student's typing and replaced it there,
@@ -328,6 +332,7 @@ class Panel:
             self._field_text = {}
             self._field_typed = {}
             self._field_written = {}
+            self._field_seen = {}
             self._field_echo = set()
         self._field_labels = {}
         self._field_marked = {}
@@ -342,6 +347,7 @@ class Panel:
                     with self._field_lock:
                         self.fields[(kind, i)] = handle
                         self._field_text[(kind, i)] = entry.text
+                        self._field_seen[(kind, i)] = entry.text
                     self._field_labels[(kind, i)] = label
 
     # ---- per event ----------------------------------------------------------------------
@@ -367,6 +373,9 @@ class Panel:
             kind, i = key
             with self._field_lock:
                 latest = handle.value  # the student's latest edit, or the panel's last write
+                text = state.vectors[kind][i].text
+                changed = text != self._field_seen.get(key)
+                self._field_seen[key] = text
                 if key in self._field_echo and (key in frame.errors
                                                 or state.vectors[kind][i].text == latest):
                     # The student's text is applied (or refused): make sure the browser
@@ -377,9 +386,8 @@ class Panel:
                     continue
                 if key in frame.errors:
                     continue  # keep the student's bad text in place to fix it
-                text = state.vectors[kind][i].text
-                if text != self._field_text.get(key) and text not in self._field_typed.get(
-                        key, ()):
+                if changed and text != self._field_text.get(key) and text not in (
+                        self._field_typed.get(key, ())):
                     set_value(handle, text)
                     self._field_text[key] = text
                     self._field_typed.pop(key, None)

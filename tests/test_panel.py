@@ -228,3 +228,32 @@ def test_an_edit_crossing_the_echo_of_an_earlier_one_is_sent_back_too(
     student(handle, "1, 2, 3")  # crosses the echo of the refused text
     p.update(Frame(compute(_with_text(state, key, "1, 2, 3"), None)))
     assert sent == [(uuid, "0.5, 1, 0.25"), (uuid, bad), (uuid, "1, 2, 3")]
+
+
+def test_a_frame_older_than_the_student_s_edit_does_not_write_over_it(
+        panel: tuple[Panel, Recorder], monkeypatch: pytest.MonkeyPatch) -> None:
+    """The worker computed a frame (nothing changed in p1) before the student's edit of p1
+    arrived and shows it after: that frame is no write of p1's data; the edit, refused,
+    stays in the browser with its error (the soak's "field p1 shows '1, 1, 1'")."""
+    p, _ = panel
+    key, state = ("points", 0), state_from_preset(PRESETS[PID])
+    handle = p.fields[key]
+    sent = _sent_values(p, monkeypatch)
+    bad = "not a number zq01q26"
+    student(handle, bad)
+    p.update(Frame(compute(state, None)))  # computed before the edit was applied
+    errors = {key: ExpressionError("component 1: not a number", bad, 0)}
+    p.update(Frame(compute(state, None), errors=errors))
+    assert sent == [] and handle.value == bad and handle.label.endswith("⚠")
+
+
+def test_a_frame_older_than_a_valid_edit_does_not_flash_the_old_value(
+        panel: tuple[Panel, Recorder], monkeypatch: pytest.MonkeyPatch) -> None:
+    p, _ = panel
+    key, state = ("velocities", 2), state_from_preset(PRESETS[PID])
+    handle = p.fields[key]
+    sent = _sent_values(p, monkeypatch)
+    student(handle, "1, 2, 3")
+    p.update(Frame(compute(state, None)))  # computed before the edit was applied
+    p.update(Frame(compute(_with_text(state, key, "1, 2, 3"), None)))
+    assert sent == [] and handle.value == "1, 2, 3"
