@@ -311,5 +311,53 @@ def velocities_at(m: Motion, positions: np.ndarray, times: object) -> np.ndarray
     return s[:, None, :] + cross(np.broadcast_to(w[:, None, :], positions.shape), positions)
 
 
-__all__ = ["MAX_STEP", "Motion", "Poses", "exp_twist", "motion", "poses", "rotation_matrix",
-           "screw_motion", "trails", "velocities_at"]
+def axes_at(m: Motion, times: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The instantaneous screw axis (3.70) of ``m`` at each time: (points (T, 3), unit
+    directions (T, 3), turning (T,) bool). At time t the velocity field is s(t) + ω(t) × x
+    (module docs), so the axis is the line through b(t) = ω(t) × s(t)/‖ω(t)‖² (its point
+    nearest the origin) along ω(t); where ω(t) = 0 the motion is a translation and
+    ``turning`` is False (point and direction then 0).
+
+    The axis is that of the *spatial* field at t, in the fixed frame: constant for a constant
+    twist, moving when ω̇ or the reference acceleration make the twist vary."""
+    t = _times(times)
+    w = m.omega + np.outer(t, m.omega_dot)
+    s = m.spatial_velocity + np.outer(t, m.spatial_acceleration)
+    w2 = np.einsum("ij,ij->i", w, w)
+    scale = np.max(np.abs(m.omega)) + np.max(np.abs(m.omega_dot)) * (
+        float(np.max(np.abs(t))) if t.size else 0.0)
+    turning = w2 > (64.0 * np.finfo(float).eps * scale) ** 2
+    safe = np.where(turning, w2, 1.0)
+    points = np.where(turning[:, None], cross(w, s) / safe[:, None], 0.0)
+    directions = np.where(turning[:, None], w / np.sqrt(safe)[:, None], 0.0)
+    return points, directions, turning
+
+
+def loop_span(m: Motion, size: float) -> float | None:
+    """A natural length of time to watch ``m`` for (for an animation that loops): one full
+    turn, 2π/‖ω‖, when the body turns; the time to slide ``size`` (the body's size) twice
+    when it only translates; None when it is at rest (nothing moves). With ω̇ the span is at
+    most ‖ω‖/‖ω̇‖, the time in which ω changes by its own size; a motion that starts at rest
+    and accelerates: the time to turn once from rest, √(4π/‖ω̇‖), or to cover twice ``size``,
+    2√(size/‖ä‖)."""
+    if not (isinstance(size, (int, float)) and math.isfinite(size) and size > 0):
+        raise InputError(f"expected a positive body size, got {size!r}", "size")
+    nw = float(np.linalg.norm(m.omega))
+    nwd = float(np.linalg.norm(m.omega_dot))
+    if nw > 0.0:
+        # One turn; with ω̇, no longer than ω takes to change by its own size (beyond that
+        # the motion is no longer the one the instant describes: it spins up or reverses).
+        return min(2.0 * math.pi / nw, nw / nwd) if nwd > 0.0 else 2.0 * math.pi / nw
+    nv = float(np.linalg.norm(m.velocity))
+    if nv > 0.0:
+        return 2.0 * size / nv
+    if nwd > 0.0:
+        return math.sqrt(4.0 * math.pi / nwd)  # ½‖ω̇‖t² = 2π: one turn from rest
+    na = float(np.linalg.norm(m.acceleration))
+    if na > 0.0:
+        return 2.0 * math.sqrt(size / na)  # ½‖ä‖t² = 2 size
+    return None
+
+
+__all__ = ["MAX_STEP", "Motion", "Poses", "axes_at", "exp_twist", "loop_span", "motion", "poses",
+           "rotation_matrix", "screw_motion", "trails", "velocities_at"]

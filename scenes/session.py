@@ -50,7 +50,10 @@ from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
 from scenes.exercise_panel import ExerciseCallbacks
+from scenes.motion_panel import MotionCallbacks, MotionPanel
+from scenes.motion_view import MotionView
 from scenes.panel import Panel, PanelCallbacks
+from scenes.player import TICK_HZ, Player, Refusal, Track, track_of
 from scenes.solve import Attempt, given_html, opens_in_solve
 from scenes.state import (
     ExactForms,
@@ -67,6 +70,7 @@ from scenes.state import (
     read_entry,
     state_from_preset,
 )
+from scenes.ticker import Ticker
 from scenes.view import View
 
 if TYPE_CHECKING:
@@ -82,6 +86,10 @@ WORKERS = 3
 interpreter lock: a few are enough; more only contend)."""
 
 _POOL = ThreadPoolExecutor(max_workers=WORKERS, thread_name_prefix="session")
+
+
+_TICKER = Ticker(TICK_HZ)
+"""The clock of every playing animation (one thread for the server)."""
 
 
 def shutdown_workers() -> None:
@@ -170,6 +178,21 @@ class _Derivation:
     shown: bool
 
 
+@dataclass(frozen=True)
+class _Play:
+    action: str
+    """"play", "pause", "rewind", "speed" (``value``) or "paths" (``value`` 1 or 0)."""
+    value: float
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Tick:
+    """The ticker's call while the motion plays: show the instant it is now."""
+
+
+_TICK = _Tick()
+
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
@@ -210,6 +233,11 @@ class Session:
         self._pending: OrderedDict[tuple[Any, ...], _Input] = OrderedDict()
         self._pending_lock = threading.Lock()
         self._scheduled = False
+        self.player: Player | None = None
+        """The motion being played (or paused), with its track; None: not playing."""
+        self.play_refusal: Refusal | None = None
+        self._play_speed = 1.0
+        self._play_paths = True
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.view.present = present
@@ -225,6 +253,13 @@ class Session:
             ), css=css, present=present, exercise=ExerciseCallbacks(
                 check=self.check_part, reveal=self.reveal_part, explore=self.to_explore,
                 solve=self.to_solve, download=self.download))
+            self.motion_view = MotionView(client.scene)
+            self.motion_panel = MotionPanel(client.gui, MotionCallbacks(
+                play=self.play_motion, rewind=lambda: self._put(
+                    ("play", "rewind"), _Play("rewind", 0.0, self._epoch)),
+                speed=lambda x: self._put(("play", "speed"), _Play("speed", x, self._epoch)),
+                paths=lambda on: self._put(("play", "paths"),
+                                           _Play("paths", float(on), self._epoch))))
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -276,6 +311,13 @@ class Session:
         """"Download my answers": the answer sheet of the attempt, saved by the browser."""
         self._put(("download",), _Download(self._epoch))
 
+    def play_motion(self, on: bool) -> None:
+        """Play (or pause) the motion of the current data."""
+        self._put(("play",), _Play("play" if on else "pause", 0.0, self._epoch))
+
+    def _tick(self) -> None:  # the ticker's thread: record and return
+        self._put(("tick",), _TICK)
+
     def set_show_derivation(self, shown: bool) -> None:
         self._put(("derivation",), _Derivation(bool(shown)))
 
@@ -295,6 +337,7 @@ class Session:
     def close(self) -> None:
         """Free the session (client disconnected): pending work is dropped, nothing more is
         sent, and the data are let go."""
+        _TICKER.remove(self)
         with self._pending_lock:
             self.closed = True
             self._pending.clear()
@@ -354,6 +397,16 @@ class Session:
         recompute = render = schedule_exact = False
         poses: list[float] = []
         for item in batch:
+            if isinstance(item, _Tick):
+                self._show_instant()
+                continue
+            if isinstance(item, _Play):
+                if item.epoch == self._epoch:
+                    render |= self._apply_play(item)
+                continue
+            if self.player is not None and self._stops_motion(item):
+                self._stop_motion()
+                render = True
             if isinstance(item, _Preset):
                 self._apply_preset(item.preset_id or self.state.preset_id)
                 recompute = render = schedule_exact = False  # done by the load itself
@@ -380,6 +433,8 @@ class Session:
             elif self.solving and isinstance(item, _Pose | _Text):
                 pass  # Solve mode: the data are fixed
             elif isinstance(item, _Pose):
+                if self.player is not None and self.player.playing:
+                    continue  # a pose in flight when playing started: the handles are off
                 if item.epoch == self._epoch:
                     moved = self._apply_pose(item)
                     if item.final and self._dragging == item.index:
@@ -511,6 +566,10 @@ class Session:
                             self.drag_mode, handles=not self.solving)
             self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode,
                              self.show_accelerations, solve=self.solving)
+            # The motion plays in Explore only (it shows ω and the axis), for point motions.
+            self.motion_panel.set_visible(not self.solving and not self.state.wrench)
+            self.play_refusal = None
+            self._show_motion_state()
             self.view.fit_to_results(self.results, solve=self.solving)
             self._render()
 
@@ -565,6 +624,97 @@ class Session:
                 else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
             self._derivation_for = (frame.state, steps)  # states are never changed in place
         return self._derivation_html
+
+    # ---- the motion (play / pause) -----------------------------------------------------
+
+    def _stops_motion(self, item: _Input) -> bool:
+        """Inputs that change the data or the scene under a playing (or paused) motion."""
+        if isinstance(item, _Pose):
+            return not (self.player is not None and self.player.playing)
+        return isinstance(item, _Text | _Preset | _Mode | bool) or (
+            isinstance(item, _Display) and item.what == "present")
+
+    def _apply_play(self, item: _Play) -> bool:
+        """Play, pause, rewind, speed, paths; True if the scene must be rendered again."""
+        now = time.monotonic()
+        if item.action == "speed":
+            self._play_speed = item.value
+            if self.player is not None:
+                self.player.set_speed(item.value, now)
+            return False
+        if item.action == "paths":
+            self._play_paths = bool(item.value)
+            self.motion_view.set_paths(self._play_paths)
+            self.client.flush()
+            return False
+        if item.action == "rewind":
+            if self.player is not None:
+                self.player.rewind(now)
+                self._show_instant()
+            return False
+        if item.action == "pause":
+            if self.player is not None and self.player.playing:
+                self.player.pause(now)
+                _TICKER.remove(self)
+                self.view.handles_suspended = False
+                self._show_motion_state()
+                return True
+            return False
+        # play
+        if self.solving or self.results is None or self.state is None or self.state.wrench:
+            return False
+        if self.player is None:
+            assert self.view.scales is not None
+            track = track_of(self.results.analysis, self.view.scales.size,
+                             with_accelerations=self.show_accelerations)
+            if isinstance(track, Refusal):
+                self.play_refusal = track
+                self._show_motion_state()
+                return False
+            self.play_refusal = None
+            self.player = Player(track, now, speed=self._play_speed)
+            with self.client.atomic():
+                self.motion_view.show(
+                    track, self.state.points(),
+                    self._body.mesh if self._body is not None else None,
+                    self.view.scales.size, paths=self._play_paths,
+                    thickness=1.6 if self.view.present else 1.0)
+        self.player.play(now)
+        self.view.handles_suspended = True
+        _TICKER.add(self, self._tick)
+        self._show_motion_state()
+        return True
+
+    def _show_instant(self) -> None:
+        """One frame of the playing motion: the moving copy at the instant it is now."""
+        player = self.player
+        if player is None:
+            _TICKER.remove(self)
+            return
+        now = time.monotonic()
+        with self.client.atomic():
+            self.motion_view.move(player.index(now))
+            self.motion_panel.show_time(player.time(now), player.track.span, self._time_unit())
+        self.client.flush()
+
+    def _stop_motion(self) -> None:
+        """Stop playing and remove the moving copy (the data or the scene changed)."""
+        _TICKER.remove(self)
+        self.player = None
+        self.play_refusal = None
+        self.motion_view.hide()
+        self.view.handles_suspended = False
+        self._show_motion_state()
+
+    def _show_motion_state(self) -> None:
+        player = self.player
+        track: Track | None = None if player is None else player.track
+        self.motion_panel.show_state(player is not None and player.playing, track,
+                                     self.play_refusal, self._time_unit())
+
+    def _time_unit(self) -> str:
+        velocity = self.panel.units.velocity
+        return velocity.split("/", 1)[1].strip() if "/" in velocity else ""
 
     def _render(self) -> None:
         frame = self.frame()

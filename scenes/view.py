@@ -117,6 +117,9 @@ class View:
         (takes effect at the next :meth:`build`)."""
         self.show_handles = True
         """The drag handles are shown (applied at the next :meth:`update`)."""
+        self.handles_suspended = False
+        """The drag handles are hidden whatever :attr:`show_handles` says (the motion is
+        playing: the data are not to be dragged)."""
         self._handles_sent: bool | None = None
         self._gizmo_offset: list[np.ndarray] = []
         self.labels: list[Node] = []
@@ -250,7 +253,7 @@ class View:
         self._gizmo_sent: list[Vec3 | None] = []
         self._gizmo_offset = [np.zeros(3) for _ in range(state.n)]
         kind = drag_mode if drag_mode in state.vectors else "points"
-        self._handles_sent = self.show_handles
+        self._handles_sent = self.show_handles and not self.handles_suspended
         for i in range(state.n if handles else 0):  # Solve mode: the data are fixed
             self._gizmo_offset[i] = self._handle_offset(kind, i, state)
             where = vec3(self.gizmo_position(kind, i, state))
@@ -260,7 +263,7 @@ class View:
                 f"{root}/gizmo/{i}", scale=gizmo_scale(L, self.present),
                 disable_rotations=True, disable_sliders=True, depth_test=False,
                 line_width=GIZMO_LINE_PRESENT if self.present else GIZMO_LINE,
-                opacity=0.9, position=where, visible=self.show_handles)
+                opacity=0.9, position=where, visible=self._handles_sent)
             gizmo.on_update(self._gizmo_callback(i))
             self._static.append(gizmo)
             self.gizmos.append(gizmo)
@@ -513,10 +516,11 @@ class View:
 
         changes = sum(node.commit() for node in self._nodes) + self.world_label.commit()
         kind = frame.drag_mode if frame.drag_mode in state.vectors else "points"
-        if self.show_handles != self._handles_sent:
+        handles = self.show_handles and not self.handles_suspended
+        if handles != self._handles_sent:
             for gizmo in self.gizmos:
-                gizmo.visible = self.show_handles
-            self._handles_sent = self.show_handles
+                gizmo.visible = handles
+            self._handles_sent = handles
             changes += len(self.gizmos)
         for i, gizmo in enumerate(self.gizmos):
             if i == frame.dragging:

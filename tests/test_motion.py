@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 from kinematics import InputError, screw_axis
 from kinematics.forward import acceleration_field, velocity_field
 from kinematics.motion import (
+    axes_at,
     exp_twist,
+    loop_span,
     motion,
     poses,
     rotation_matrix,
@@ -206,8 +208,67 @@ def test_a_translation_moves_every_point_by_the_velocity_times_t() -> None:
      "max_step"),
     (lambda: poses(motion([1, 2, 3], [0, 0, 0], [0, 0, 0], [1, 0, 0]), [1e9]), "times"),
     (lambda: rotation_matrix([0, 0, 0], [1.0]), "axis"),
+    (lambda: loop_span(motion([1, 2, 3], [0, 0, 0], [0, 0, 0]), 0.0), "size"),
+    (lambda: axes_at(motion([1, 2, 3], [0, 0, 0], [0, 0, 0]), [float("nan")]), "times[0]"),
 ])
 def test_bad_input_raises_an_input_error_naming_the_value(call, where) -> None:
     with pytest.raises(InputError) as err:
         call()
     assert err.value.where == where
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=seeds)
+def test_the_axis_at_t0_is_the_screw_axis_of_the_data(seed) -> None:
+    w, a, v, wd, acc, _ = _data(seed)
+    axis = screw_axis(w, a, v)
+    for m in (motion(w, a, v), motion(w, a, v, wd, acc)):
+        points, directions, turning = axes_at(m, [0.0])
+        assert turning[0]
+        assert np.allclose(directions[0], axis.direction, atol=1e-12)
+        assert np.allclose(points[0], axis.point, atol=1e-10 * (1 + np.abs(a).max()))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=seeds, t=st.floats(-2, 2))
+def test_points_on_the_axis_at_t_move_along_it(seed, t) -> None:
+    """On the instantaneous axis at t the velocity s(t) + ω(t) × x is parallel to ω(t)."""
+    w, a, v, wd, acc, _ = _data(seed)
+    m = motion(w, a, v, wd, acc)
+    points, directions, turning = axes_at(m, [t])
+    if not turning[0]:
+        return
+    wt, st_ = w + t * wd, m.spatial_velocity + t * m.spatial_acceleration
+    for k in (-1.0, 0.0, 2.0):
+        x = points[0] + k * directions[0]
+        vel = st_ + np.cross(wt, x)
+        assert np.linalg.norm(np.cross(vel, directions[0])) <= 1e-9 * (
+            1 + np.linalg.norm(vel) + np.linalg.norm(wt) * np.linalg.norm(x))
+
+
+def test_a_constant_twist_keeps_its_axis_and_a_varying_one_moves_it() -> None:
+    still = motion([0, 0, 1], [1, 0, 0], [0, 1, 0.5])
+    points, directions, _ = axes_at(still, [0.0, 1.0, 2.0])
+    assert np.allclose(points, points[0]) and np.allclose(directions, [0, 0, 1])
+    moving = motion([0, 0, 1], [1, 0, 0], [0, 1, 0.5], omega_dot=[1, 0, 0])
+    _, directions, _ = axes_at(moving, [0.0, 1.0])
+    assert np.allclose(directions[1], np.array([1, 0, 1]) / math.sqrt(2))
+
+
+def test_where_omega_vanishes_the_axis_is_marked_absent() -> None:
+    m = motion([0, 0, 1], [0, 0, 0], [1, 0, 0], omega_dot=[0, 0, -1])
+    _, _, turning = axes_at(m, [0.0, 1.0, 2.0])
+    assert turning.tolist() == [True, False, True]
+
+
+def test_the_loop_is_one_turn_or_two_body_sizes_of_travel() -> None:
+    assert loop_span(motion([0, 0, 2], [0, 0, 0], [1, 0, 0]), 1.0) == pytest.approx(math.pi)
+    assert loop_span(motion([0, 0, 0], [0, 0, 0], [0, 4, 0]), 2.0) == pytest.approx(1.0)
+    assert loop_span(motion([0, 0, 0], [0, 0, 0], [0, 0, 0]), 1.0) is None
+    spun_up = motion([0, 0, 2], [0, 0, 0], [1, 0, 0], omega_dot=[0, 4, 0])
+    assert loop_span(spun_up, 1.0) == pytest.approx(0.5)  # ω changes by its size: 2/4
+    slowly = motion([0, 0, 2], [0, 0, 0], [1, 0, 0], omega_dot=[0, 0.1, 0])
+    assert loop_span(slowly, 1.0) == pytest.approx(math.pi)  # one turn comes first
+    from_rest = motion([0, 0, 0], [0, 0, 0], [0, 0, 0], acceleration=[0, 0, 8])
+    span = loop_span(from_rest, 1.0)
+    assert span is not None and 0.5 * 8 * span**2 == pytest.approx(2.0)
