@@ -45,15 +45,16 @@ def describe(track: Track, unit: str) -> str:
             else "the time ω takes to change by its own size" if track.capped
             else "one turn about the screw axis")
     moving = " The axis moves: ω changes as ω̇ says." if track.varying else ""
-    return f"One loop = {what}, {track.span:.4g}{u} of the motion.{moving}"
+    return f"One loop: {what} (t from 0 to {track.span:.4g}{u}).{moving}"
 
 
 class MotionPanel:
     """The "Motion" folder of one client's panel."""
 
-    def __init__(self, gui: viser.GuiApi, callbacks: MotionCallbacks) -> None:
+    def __init__(self, gui: viser.GuiApi, callbacks: MotionCallbacks, *,
+                 order: float | None = None) -> None:
         self.callbacks = callbacks
-        self.folder = gui.add_folder("Motion (play)", expand_by_default=False)
+        self.folder = gui.add_folder("Motion (play)", expand_by_default=False, order=order)
         with self.folder:
             self.play = gui.add_button(PLAY, hint="Animate the motion of these data")
             self.play.on_click(self._on_play)

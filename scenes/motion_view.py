@@ -71,7 +71,7 @@ class MotionView:
             self.scene.add_line_segments(f"{root}/edges", loop, GREY,
                                          thickness=0.004 * thickness * size)
         self.scene.add_point_cloud(f"{root}/points", pts, colors=GREY,
-                                   point_size=0.03 * size, point_shape="circle",
+                                   point_size=0.024 * size, point_shape="circle",
                                    precision="float32")
         self._paths = None
         self.set_paths(paths)

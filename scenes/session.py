@@ -259,7 +259,8 @@ class Session:
                     ("play", "rewind"), _Play("rewind", 0.0, self._epoch)),
                 speed=lambda x: self._put(("play", "speed"), _Play("speed", x, self._epoch)),
                 paths=lambda on: self._put(("play", "paths"),
-                                           _Play("paths", float(on), self._epoch))))
+                                           _Play("paths", float(on), self._epoch))),
+                order=self.panel.order_after_results())
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
