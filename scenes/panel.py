@@ -267,11 +267,11 @@ class Panel:
 
         return on_update
 
-    def order_after_results(self) -> float:
-        """A GUI order between the results and the exercise section: where a folder the
-        session adds (the motion) sits."""
-        return 0.5 * (float(self.results._impl.props.order)
-                      + float(self.exercise_folder._impl.props.order))
+    def order_after_results(self, fraction: float = 0.5) -> float:
+        """A GUI order between the results (0) and the exercise section (1): where a folder
+        the session adds (the motion, the snap) sits."""
+        low = float(self.results._impl.props.order)
+        return low + fraction * (float(self.exercise_folder._impl.props.order) - low)
 
     def set_presentation(self, on: bool) -> None:
         """Presentation mode's panel: its CSS on (or off) and a wider panel."""

@@ -45,7 +45,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from kinematics.errors import ExpressionError
+from kinematics.errors import ExpressionError, KinematicsError
+from kinematics.forward import snap_to_rigid
 from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
@@ -54,6 +55,9 @@ from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
 from scenes.panel import Panel, PanelCallbacks
 from scenes.player import TICK_HZ, Player, Refusal, Track, track_of
+from scenes.results_html import field_label
+from scenes.snap_panel import Moved, SnapCallbacks, SnapPanel
+from scenes.snap_view import SnapView
 from scenes.solve import Attempt, given_html, opens_in_solve
 from scenes.state import (
     ExactForms,
@@ -193,6 +197,13 @@ class _Tick:
 
 _TICK = _Tick()
 
+
+@dataclass(frozen=True)
+class _Snap:
+    undo: bool
+    """False: snap to the nearest rigid motion; True: undo the last snap."""
+    epoch: int
+
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
@@ -238,6 +249,9 @@ class Session:
         self.play_refusal: Refusal | None = None
         self._play_speed = 1.0
         self._play_paths = True
+        self._snap_undo: tuple[State, list[Moved]] | None = None
+        """The data before the last snap and how far it moved each vector (until the data
+        change again)."""
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.view.present = present
@@ -260,7 +274,12 @@ class Session:
                 speed=lambda x: self._put(("play", "speed"), _Play("speed", x, self._epoch)),
                 paths=lambda on: self._put(("play", "paths"),
                                            _Play("paths", float(on), self._epoch))),
-                order=self.panel.order_after_results())
+                order=self.panel.order_after_results(2 / 3))
+            self.snap_view = SnapView(client.scene)
+            self.snap_panel = SnapPanel(client.gui, SnapCallbacks(
+                snap=lambda: self._put(("snap",), _Snap(False, self._epoch)),
+                undo=lambda: self._put(("snap",), _Snap(True, self._epoch))),
+                order=self.panel.order_after_results(1 / 3))
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -405,6 +424,17 @@ class Session:
                 if item.epoch == self._epoch:
                     render |= self._apply_play(item)
                 continue
+            if isinstance(item, _Snap):
+                if item.epoch == self._epoch and not self.solving:
+                    changed = self._apply_snap(item.undo)
+                    recompute |= changed
+                    render |= changed
+                    schedule_exact |= changed and item.undo
+                continue
+            if self._snap_undo is not None and isinstance(item, _Pose | _Text | _Preset
+                                                          | _Mode):
+                self._drop_snap()
+                render = True
             if self.player is not None and self._stops_motion(item):
                 self._stop_motion()
                 render = True
@@ -569,6 +599,7 @@ class Session:
                              self.show_accelerations, solve=self.solving)
             # The motion plays in Explore only (it shows ω and the axis), for point motions.
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
+            self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.play_refusal = None
             self._show_motion_state()
             self.view.fit_to_results(self.results, solve=self.solving)
@@ -625,6 +656,69 @@ class Session:
                 else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
             self._derivation_for = (frame.state, steps)  # states are never changed in place
         return self._derivation_html
+
+    # ---- snap to the nearest rigid motion --------------------------------------------------
+
+    def _incompatible(self) -> bool:
+        """The data shown are not those of a rigid motion (a snap would change them)."""
+        a = None if self.results is None else self.results.analysis
+        if a is None or self.solving:
+            return False
+        if not a.velocity.compatible:
+            return True
+        return bool(self.show_accelerations and a.acceleration is not None
+                    and not a.acceleration.compatible)
+
+    def _apply_snap(self, undo: bool) -> bool:
+        """Snap (or undo the snap); True if the data changed."""
+        assert self.state is not None
+        if undo:
+            if self._snap_undo is None:
+                return False
+            self.state = self._snap_undo[0]
+            self._drop_snap()
+            return True
+        if not self._incompatible():
+            return False
+        state = self.state
+        kinds = ["velocities"]
+        if self.show_accelerations and "accelerations" in state.vectors:
+            kinds.append("accelerations")
+        try:
+            snap = snap_to_rigid(state.points(), state.array("velocities"),
+                                 state.array("accelerations") if len(kinds) == 2 else None)
+        except KinematicsError:
+            return False
+        new_values = {"velocities": snap.velocities}
+        if len(kinds) == 2 and snap.accelerations is not None:
+            new_values["accelerations"] = snap.accelerations
+        new, moved, moves = state, [], []
+        sc = self.view.scales
+        for kind, values in new_values.items():
+            old = state.array(kind)
+            assert old is not None
+            for i, v in enumerate(values):
+                new = new.with_entry((kind, i), VectorEntry(format_vector(v), v.copy(), None))
+                self.errors.pop((kind, i), None)
+                unit = (self.panel.units.velocity if kind == "velocities"
+                        else self.panel.units.acceleration)
+                moved.append(Moved(field_label(kind, state.labels[i]),
+                                   float(np.linalg.norm(v - old[i])), unit))
+            if sc is not None:
+                moves.append((old, values, sc.vector if kind == "velocities"
+                              else sc.acceleration))
+        self._snap_undo = (state, moved)
+        self.state = new
+        self._new_exact()  # snapped floats: nothing exact to show
+        if sc is not None:
+            self.snap_view.show(state.points(), moves, sc.size,
+                                thickness=1.6 if self.view.present else 1.0)
+        return True
+
+    def _drop_snap(self) -> None:
+        """The data changed after a snap (or it was undone): no ghosts, nothing to undo."""
+        self._snap_undo = None
+        self.snap_view.hide()
 
     # ---- the motion (play / pause) -----------------------------------------------------
 
@@ -728,6 +822,8 @@ class Session:
                 given_html(self.attempt.preset, frame.solve.given)
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
+            self.snap_panel.show(self._incompatible(),
+                                 None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()
         self.renders += 1
 
