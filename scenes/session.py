@@ -822,7 +822,7 @@ class Session:
                 given_html(self.attempt.preset, frame.solve.given)
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
-            self.snap_panel.show(self._incompatible(),
+            self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()
         self.renders += 1

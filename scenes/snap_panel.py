@@ -60,9 +60,9 @@ class SnapPanel:
             self.snap.on_click(self._on_snap)
             self.undo = gui.add_button(UNDO, visible=False)
             self.undo.on_click(self._on_undo)
-            self.status = gui.add_html(RIGID_HTML)
-        self._status = RIGID_HTML
-        self._state: tuple[bool, bool] | None = None
+            self.status = gui.add_html("")
+        self._status = ""
+        self._state: tuple[bool | None, bool] | None = None
 
     async def _on_snap(self, event: Any) -> None:
         if _from_user(event):
@@ -76,9 +76,10 @@ class SnapPanel:
         if self.folder.visible != on:
             self.folder.visible = on
 
-    def show(self, incompatible: bool, moved: Sequence[Moved] | None) -> None:
-        """``incompatible``: the data are not rigid (a snap would change them); ``moved``: the
-        last snap's distances while it can be undone (None: no snap to undo)."""
+    def show(self, incompatible: bool | None, moved: Sequence[Moved] | None) -> None:
+        """``incompatible``: the data are not rigid (a snap would change them), or None when
+        that must not be said (Solve mode: it may answer a part); ``moved``: the last snap's
+        distances while it can be undone (None: no snap to undo)."""
         state = (incompatible, moved is not None)
         if state != self._state:
             self.snap.disabled = not incompatible
@@ -91,6 +92,8 @@ class SnapPanel:
             html = ('<p class="k8-help">✔ Snapped to the nearest rigid motion: the grey lines '
                     "are the old arrows, the dashed purple ones how far each tip moved.</p>"
                     f'<ul class="k8-moved">{rows}</ul>')
+        elif incompatible is None:
+            html = ""
         else:
             html = INCOMPATIBLE_HTML if incompatible else RIGID_HTML
         if html != self._status:

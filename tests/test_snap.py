@@ -84,6 +84,9 @@ def test_accelerations_shown_are_snapped_too(server: viser.ViserServer) -> None:
 def test_solve_mode_has_no_snap(server: viser.ViserServer) -> None:
     with make_session(server, "exercise-8.8") as s:
         assert s.solving and not s.snap_panel.folder.visible
+        # hidden is not enough: its text is sent all the same, and must not say whether the
+        # data are rigid (8.8 asks it)
+        assert s.snap_panel.status.content == "" and s.snap_panel.snap.disabled
         before = s.state
 
         s._put(("snap",), _Snap(False, s._epoch))
