@@ -57,3 +57,13 @@ def set_content(handle: Any, html: str) -> None:
         raise RuntimeError(f"Cannot assign to 'content' on a removed {type(handle).__name__}.")
     impl.props.content = html
     handle._queue_update("content", html)
+
+
+def set_slider_marks(handle: Any, marks: tuple[tuple[float, str], ...] | None) -> None:
+    """A slider's marks changed after it was created (viser 1.1.1 has no public setter: its
+    ``marks`` argument becomes the ``_marks`` property, sent like any other)."""
+    from viser._gui_api import _build_slider_marks
+
+    built = _build_slider_marks(marks)
+    handle._impl.props._marks = built
+    handle._queue_update("_marks", built)

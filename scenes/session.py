@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import threading
 import time
 from collections import OrderedDict, deque
@@ -47,6 +48,7 @@ import numpy as np
 
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.forward import snap_to_rigid
+from kinematics.sweep import FrameSweep, frame_sweep
 from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
@@ -74,6 +76,8 @@ from scenes.state import (
     read_entry,
     state_from_preset,
 )
+from scenes.sweep_panel import AXES, GRID_DEGREES, SweepCallbacks, SweepPanel
+from scenes.sweep_view import TurnedFrame
 from scenes.ticker import Ticker
 from scenes.view import View
 
@@ -199,6 +203,17 @@ _TICK = _Tick()
 
 
 @dataclass(frozen=True)
+class _Sweep:
+    axis: str | None
+    degrees: float | None
+
+
+SNAP_TO_SINGULAR_DEG = 0.6
+"""A frame angle this close to a singular one (degrees) is taken as that angle exactly: the
+slider moves in whole degrees, the singular angles are not whole."""
+
+
+@dataclass(frozen=True)
 class _Snap:
     undo: bool
     """False: snap to the nearest rigid motion; True: undo the last snap."""
@@ -249,6 +264,13 @@ class Session:
         self.play_refusal: Refusal | None = None
         self._play_speed = 1.0
         self._play_paths = True
+        self._sweep_axis = "z"
+        self._sweep_degrees = 0.0
+        self._sweep_active = False
+        """The student has used the frame-rotation controls (the sweep is computed only then:
+        it is not free, and most never open it)."""
+        self._sweep_for: tuple[Any, ...] | None = None
+        self._sweep: FrameSweep | None = None
         self._snap_undo: tuple[State, list[Moved]] | None = None
         """The data before the last snap and how far it moved each vector (until the data
         change again)."""
@@ -280,6 +302,11 @@ class Session:
                 snap=lambda: self._put(("snap",), _Snap(False, self._epoch)),
                 undo=lambda: self._put(("snap",), _Snap(True, self._epoch))),
                 order=self.panel.order_after_results(1 / 3))
+            self.turned_frame = TurnedFrame(client.scene)
+            self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
+                axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
+                angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
+                order=self.panel.order_after_results(5 / 6))
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -423,6 +450,14 @@ class Session:
             if isinstance(item, _Play):
                 if item.epoch == self._epoch:
                     render |= self._apply_play(item)
+                continue
+            if isinstance(item, _Sweep):
+                if item.axis is not None and item.axis in AXES:
+                    self._sweep_axis = item.axis
+                if item.degrees is not None and 0.0 <= item.degrees <= 360.0:
+                    self._sweep_degrees = item.degrees
+                self._sweep_active = True
+                render = True
                 continue
             if isinstance(item, _Snap):
                 if item.epoch == self._epoch and not self.solving:
@@ -600,6 +635,8 @@ class Session:
             # The motion plays in Explore only (it shows ω and the axis), for point motions.
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
+            self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
+            self._sweep_for = self._sweep = None
             self.play_refusal = None
             self._show_motion_state()
             self.view.fit_to_results(self.results, solve=self.solving)
@@ -656,6 +693,44 @@ class Session:
                 else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
             self._derivation_for = (frame.state, steps)  # states are never changed in place
         return self._derivation_html
+
+    # ---- the frame-rotation sweep (Exercise 8.12) ------------------------------------------
+
+    def _show_sweep(self) -> None:
+        """The sweep for the data and the chosen axis (computed again only when either
+        changed) and the current angle; nothing until the student used the controls."""
+        state = self.state
+        if not self._sweep_active or self.solving or state is None or state.wrench:
+            self.turned_frame.hide()
+            return
+        axis = np.array(AXES[self._sweep_axis])
+        key = (state, self._sweep_axis)
+        reason = ""
+        if self._sweep_for != key:
+            self._sweep_for, self._sweep = key, None
+            if state.n != 3:
+                reason = (f"The trace form takes exactly three points; these data have "
+                          f"{state.n}.")
+            else:
+                try:
+                    self._sweep = frame_sweep(state.points(), state.array("velocities"), axis,
+                                              np.radians(GRID_DEGREES))
+                except KinematicsError as exc:
+                    reason = f"No sweep: {exc}."
+        sweep = self._sweep
+        if sweep is None:
+            self.sweep_panel.show(None, self._sweep_degrees, reason or "No sweep for these data.")
+            self.turned_frame.hide()
+            return
+        radians = math.radians(self._sweep_degrees)
+        for s in sweep.singular_angles:  # whole degrees cannot hit a singular angle
+            gap = abs((math.degrees(s.angle) - self._sweep_degrees + 180.0) % 360.0 - 180.0)
+            if gap <= SNAP_TO_SINGULAR_DEG:
+                radians = s.angle
+        current = frame_sweep(state.points(), state.array("velocities"), axis, [radians])
+        self.sweep_panel.show(sweep, self._sweep_degrees, current=current)
+        if self.view.scales is not None:
+            self.turned_frame.show(axis, radians, self.view.scales.size)
 
     # ---- snap to the nearest rigid motion --------------------------------------------------
 
@@ -822,6 +897,7 @@ class Session:
                 given_html(self.attempt.preset, frame.solve.given)
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
+            self._show_sweep()
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()
