@@ -117,3 +117,22 @@ def test_a_removed_node_refuses_like_the_setter(server: viser.ViserServer) -> No
     a.remove()
     with pytest.raises(RuntimeError, match="removed"):
         fastprops.assign(a, "position", (1.0, 2.0, 3.0))
+
+
+def test_slider_marks_set_later_equal_those_given_at_creation(server: viser.ViserServer) -> None:
+    """The marks a slider is created with and those :func:`fastprops.set_slider_marks` sends
+    afterwards are the same property values (what the browser draws from)."""
+    marks = ((45.0, ""), (163.7, "tr P = 0"))
+    made = server.gui.add_slider("made", min=0.0, max=360.0, step=1.0, initial_value=0.0,
+                                 marks=marks)
+    later = server.gui.add_slider("later", min=0.0, max=360.0, step=1.0, initial_value=0.0)
+    try:
+        sent = recorded(server, lambda: fastprops.set_slider_marks(later, marks))
+        assert len(sent) == 1 and list(sent[0].updates) == ["_marks"]
+        assert later._impl.props._marks == made._impl.props._marks
+        assert sent[0].updates["_marks"] == made._impl.props._marks
+        cleared = recorded(server, lambda: fastprops.set_slider_marks(later, None))
+        assert cleared[0].updates == {"_marks": None} and later._impl.props._marks is None
+    finally:
+        made.remove()
+        later.remove()
