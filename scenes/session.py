@@ -53,6 +53,7 @@ from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
 from scenes.exercise_panel import ExerciseCallbacks
+from scenes.export import problem_json, solution_page
 from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
 from scenes.panel import Panel, PanelCallbacks
@@ -203,6 +204,13 @@ _TICK = _Tick()
 
 
 @dataclass(frozen=True)
+class _Export:
+    what: str
+    """"problem" (the JSON the command line reads) or "solution" (the derivation's page)."""
+    epoch: int
+
+
+@dataclass(frozen=True)
 class _Sweep:
     axis: str | None
     degrees: float | None
@@ -232,6 +240,7 @@ class Session:
             raise ValueError("no presets to show")
         self.client = client
         self.presets = presets
+        self._css = css
         self.lock = threading.RLock()
         """Held while inputs are applied and rendered (by one thread at a time)."""
         self.closed = False
@@ -307,6 +316,24 @@ class Session:
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
                 order=self.panel.order_after_results(5 / 6))
+            gui = client.gui
+            self.export_folder = gui.add_folder("Export", expand_by_default=False,
+                                                order=self.panel.order_after_results(11 / 12))
+            with self.export_folder:
+                self.export_problem = gui.add_button(
+                    "Download problem (JSON)",
+                    hint="The data on screen, as `python -m kinematics analyze FILE` reads them")
+                self.export_solution = gui.add_button(
+                    "Download worked solution (HTML)",
+                    hint="The derivation step by step, a page any browser shows")
+
+            async def on_export(event: Any) -> None:
+                if getattr(event, "client", None) is not None:
+                    what = "problem" if event.target is self.export_problem else "solution"
+                    self._put(("export", what), _Export(what, self._epoch))
+
+            self.export_problem.on_click(on_export)
+            self.export_solution.on_click(on_export)
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
@@ -451,6 +478,10 @@ class Session:
                 if item.epoch == self._epoch:
                     render |= self._apply_play(item)
                 continue
+            if isinstance(item, _Export):
+                if item.epoch == self._epoch and not self.solving:
+                    self._send_export(item.what)
+                continue
             if isinstance(item, _Sweep):
                 if item.axis is not None and item.axis in AXES:
                     self._sweep_axis = item.axis
@@ -577,6 +608,21 @@ class Session:
         self.state = self.state.with_entry(key, entry)
         return True
 
+    def _send_export(self, what: str) -> None:
+        """A download of the data on screen (never in Solve mode: the worked solution, and the
+        data themselves, may answer parts)."""
+        assert self.state is not None
+        preset = self.presets.get(self.state.preset_id)
+        if what == "problem":
+            name, content = f"{self.state.preset_id}.json", problem_json(self.state, preset)
+        else:
+            name = f"{self.state.preset_id}-solution.html"
+            content = solution_page(self.state, preset, self._css)
+        try:
+            self.client.send_file_download(name, content, save_immediately=True)
+        except AttributeError:
+            log.warning("this client cannot download files")
+
     def _send_answers(self) -> None:
         assert self.attempt is not None
         doc = self.attempt.document()
@@ -636,6 +682,7 @@ class Session:
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
+            self.export_folder.visible = not self.solving
             self._sweep_for = self._sweep = None
             self.play_refusal = None
             self._show_motion_state()
