@@ -64,6 +64,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--proxy-port", type=int, default=DEFAULT_PROXY_PORT,
                         help=f"with --nginx-conf: the port nginx listens on, the one students "
                              f"open (default: {DEFAULT_PROXY_PORT})")
+    parser.add_argument("--presets-dir", type=Path, default=None, metavar="DIR",
+                        help="add a teacher's *.toml presets from DIR beside the built-in ones "
+                             "(a malformed file is reported and skipped)")
     parser.add_argument("--present", action="store_true",
                         help="open every tab in presentation mode (large text and figure, "
                              "for a projector); the panel can switch it off")
@@ -111,7 +114,7 @@ def _run_workers(args: argparse.Namespace, ports: list[int]) -> int:
         return _fail(f"--proxy-port {args.proxy_port} is one of the workers' ports "
                      f"({ports[0]}–{ports[-1]}): choose other ports")
     command = worker_command(str(Path(__file__).resolve()), args.host, args.preset,
-                             args.present)
+                             args.present, args.presets_dir)
     return run_workers(command, ports, host=args.host,
                        banner=launcher_banner(ports, args.host, args.proxy_port))
 
@@ -135,6 +138,19 @@ def main(argv: list[str] | None = None) -> int:
         presets = load_presets()
     except ValueError as exc:  # PresetError: names the file and the field
         return _fail(f"cannot load the presets: {exc}")
+    preset_notes: list[str] = []
+    if args.presets_dir is not None:
+        from scenes.presets import load_teacher_presets
+
+        try:
+            teacher, problems = load_teacher_presets(args.presets_dir, presets)
+        except ValueError as exc:
+            return _fail(f"--presets-dir: {exc}")
+        presets = {**presets, **teacher}
+        preset_notes = [str(exc) for exc in problems]
+        for note in preset_notes:  # the terminal, and (below) every tab's preset list
+            print(f"app.py: preset file skipped: {note}", file=sys.stderr, flush=True)
+        print(f"app.py: {len(teacher)} preset(s) added from {args.presets_dir}", flush=True)
     if not presets:
         return _fail("no presets found in scenes/presets/")
     if args.preset is not None and args.preset not in presets:
@@ -192,7 +208,8 @@ def main(argv: list[str] | None = None) -> int:
 
     @server.on_client_connect
     def _connect(client: Any) -> None:
-        session = Session(client, presets, args.preset, css=css, present=args.present)
+        session = Session(client, presets, args.preset, css=css, present=args.present,
+                          preset_notes=preset_notes)
         with sessions_lock:
             left = client.client_id in departed
             departed.discard(client.client_id)

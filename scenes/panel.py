@@ -267,6 +267,22 @@ class Panel:
 
         return on_update
 
+    def order_after_preset(self, fraction: float = 0.5) -> float:
+        """A GUI order between the preset picker (0) and the next element (1)."""
+        low = float(self.preset._impl.props.order)
+        return low + fraction * (float(self.problem._impl.props.order) - low)
+
+    def add_preset(self, preset: Preset) -> None:
+        """Offer one more preset in this tab's picker (a file the student uploaded); one of
+        the same id is replaced."""
+        option = preset_option(preset)
+        old = self.id_to_option.pop(preset.id, None)
+        if old is not None:
+            self.option_to_id.pop(old, None)
+        self.option_to_id[option] = preset.id
+        self.id_to_option[preset.id] = option
+        self.preset.options = tuple(self.option_to_id)
+
     def order_after_results(self, fraction: float = 0.5) -> float:
         """A GUI order between the results (0) and the exercise section (1): where a folder
         the session adds (the motion, the snap) sits."""

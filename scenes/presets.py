@@ -105,7 +105,8 @@ from scenes.preset_parts import (
 __all__ = [
     "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "PRESETS_DIR",
     "SCENE_ELEMENTS", "SHAPES", "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "BodySpec",
-    "Part", "Preset", "PresetError", "load_preset", "load_presets", "natural_key", "preset_ids",
+    "Part", "Preset", "PresetError", "UPLOAD_LIMIT", "load_preset", "load_presets",
+    "load_teacher_presets", "preset_from_upload", "natural_key", "preset_ids",
 ]
 
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
@@ -205,20 +206,72 @@ class Preset:
 def load_preset(path: str | Path) -> Preset:
     """Read, parse and validate one preset file."""
     path = Path(path)
-    ctx = Ctx(path.name)
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise PresetError(f"cannot read the file: {exc.strerror or exc}", path.name) from exc
+    return _build(_toml(raw, path.name), path.resolve(), Ctx(path.name))
+
+
+def _toml(raw: bytes, name: str) -> dict:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise PresetError(f"not UTF-8 text (byte {exc.start})", path.name) from exc
+        raise PresetError(f"not UTF-8 text (byte {exc.start})", name) from exc
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise PresetError(f"TOML syntax error: {exc}", path.name) from exc
-    return _build(doc, path.resolve(), ctx)
+        raise PresetError(f"TOML syntax error: {exc}", name) from exc
+
+
+UPLOAD_LIMIT = 256 * 1024
+"""Largest preset file a tab may upload (bytes): presets are a few kilobytes of text."""
+
+
+def preset_from_upload(name: str, raw: bytes) -> Preset:
+    """A preset file uploaded into one tab ("Open preset file"): validated as a file of the
+    presets folder is, except that it can name no mesh file (there is no folder to find it
+    in) and must be at most :data:`UPLOAD_LIMIT` bytes."""
+    base = Path(str(name)).name or "upload.toml"
+    if not base.endswith(".toml"):
+        raise PresetError("expected a .toml preset file", base)
+    if len(raw) > UPLOAD_LIMIT:
+        raise PresetError(f"the file has {len(raw):,} bytes; a preset file may have at most "
+                          f"{UPLOAD_LIMIT:,}", base)
+    doc = _toml(raw, base)
+    body = doc.get("body")
+    if isinstance(body, dict) and "file" in body:
+        raise PresetError("a mesh file cannot come with an uploaded preset: describe the body "
+                          "by its shape (box, ball, plate, …) or use `--presets-dir`", base,
+                          "body.file")
+    return _build(doc, (Path("/uploaded") / base), Ctx(base))
+
+
+def load_teacher_presets(folder: str | Path, known: Mapping[str, Preset]
+                         ) -> tuple[dict[str, Preset], list[PresetError]]:
+    """A teacher's presets (``--presets-dir``): every ``*.toml`` of ``folder`` that loads, by
+    id, and the errors of those that do not (each names its file and field; one bad file
+    does not stop the others). An id that ``known`` (the built-in presets) already has is an
+    error too."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise PresetError(f"no such folder: {folder}")
+    found: dict[str, Preset] = {}
+    errors: list[PresetError] = []
+    for file in sorted(folder.glob("*.toml")):
+        try:
+            preset = load_preset(file)
+        except PresetError as exc:
+            errors.append(exc)
+            continue
+        if preset.id in known or preset.id in found:
+            errors.append(PresetError(f"duplicate id {preset.id!r}: a preset with this id is "
+                                      "already loaded (rename the file and its id)",
+                                      file.name, "id"))
+            continue
+        found[preset.id] = preset
+    ordered = sorted(found.values(), key=_order_key)
+    return {p.id: p for p in ordered}, errors
 
 
 def load_presets(folder: str | Path | None = None) -> dict[str, Preset]:

@@ -39,7 +39,7 @@ import math
 import threading
 import time
 from collections import OrderedDict, deque
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -58,7 +58,8 @@ from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
 from scenes.panel import Panel, PanelCallbacks
 from scenes.player import TICK_HZ, Player, Refusal, Track, track_of
-from scenes.results_html import field_label
+from scenes.presets import PresetError, preset_from_upload
+from scenes.results_html import esc, field_label
 from scenes.snap_panel import Moved, SnapCallbacks, SnapPanel
 from scenes.snap_view import SnapView
 from scenes.solve import Attempt, given_html, opens_in_solve
@@ -204,6 +205,12 @@ _TICK = _Tick()
 
 
 @dataclass(frozen=True)
+class _Upload:
+    name: str
+    content: bytes
+
+
+@dataclass(frozen=True)
 class _Export:
     what: str
     """"problem" (the JSON the command line reads) or "solution" (the derivation's page)."""
@@ -234,12 +241,13 @@ class Session:
     """One browser tab: its state, its scene (:class:`View`) and its panel (:class:`Panel`)."""
 
     def __init__(self, client: viser.ClientHandle, presets: Mapping[str, Preset],
-                 preset_id: str | None = None, *, css: str = "", present: bool = False
-                 ) -> None:
+                 preset_id: str | None = None, *, css: str = "", present: bool = False,
+                 preset_notes: Sequence[str] = ()) -> None:
         if not presets:
             raise ValueError("no presets to show")
         self.client = client
         self.presets = presets
+        self._builtin_ids = frozenset(presets)
         self._css = css
         self.lock = threading.RLock()
         """Held while inputs are applied and rendered (by one thread at a time)."""
@@ -317,6 +325,26 @@ class Session:
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
                 order=self.panel.order_after_results(5 / 6))
             gui = client.gui
+            # A teacher's files that did not load (--presets-dir), and a file of one's own.
+            notes = "".join(f"<li>{esc(n)}</li>" for n in preset_notes)
+            self.preset_notes = gui.add_html(
+                f'<div class="k8-preset-notes">⚠ Preset files not loaded (fix them and '
+                f"restart):<ul>{notes}</ul></div>" if notes else "",
+                order=self.panel.order_after_preset(1 / 3))
+            self.upload = gui.add_upload_button(
+                "Open preset file (.toml)", mime_type=".toml",
+                hint="Load a preset file of your own into this tab only",
+                order=self.panel.order_after_preset(1 / 2))
+            self.upload_status = gui.add_html("", order=self.panel.order_after_preset(2 / 3))
+            self._upload_status = ""
+
+            async def on_upload(event: Any) -> None:
+                if getattr(event, "client", None) is not None:
+                    file = event.target.value
+                    self._put(("upload",), _Upload(str(file.name), bytes(file.content)),
+                              drop_pending=True)
+
+            self.upload.on_upload(on_upload)
             self.export_folder = gui.add_folder("Export", expand_by_default=False,
                                                 order=self.panel.order_after_results(11 / 12))
             with self.export_folder:
@@ -478,6 +506,10 @@ class Session:
                 if item.epoch == self._epoch:
                     render |= self._apply_play(item)
                 continue
+            if isinstance(item, _Upload):
+                self._apply_upload(item)
+                recompute = render = schedule_exact = False  # the load renders itself
+                continue
             if isinstance(item, _Export):
                 if item.epoch == self._epoch and not self.solving:
                     self._send_export(item.what)
@@ -607,6 +639,34 @@ class Session:
         self.errors.pop(key, None)
         self.state = self.state.with_entry(key, entry)
         return True
+
+    def _apply_upload(self, item: _Upload) -> None:
+        """A preset file of the student's own: validated as the presets folder's are, added
+        to this tab's picker (only), and shown; a bad file is named with its field, and the
+        preset on screen stays."""
+        try:
+            preset = preset_from_upload(item.name, item.content)
+            if preset.id in self._builtin_ids:
+                raise PresetError(f"the id {preset.id!r} is a preset the app already has: "
+                                  "rename the file and its id", item.name, "id")
+            shared_body(preset.body) if preset.body is not None else None  # the body builds
+        except ValueError as exc:  # PresetError, or a body trimesh cannot build
+            self._set_upload_status(f'<p class="k8-motion-bad">⚠ Cannot open '
+                                    f"{esc(item.name)}: {esc(exc)}</p>")
+            return
+        self.presets = {**self.presets, preset.id: preset}  # this tab's own copy
+        self.panel.add_preset(preset)
+        self._set_upload_status(f'<p class="k8-help">✔ Opened {esc(item.name)} (this tab '
+                                "only).</p>")
+        if self.player is not None:
+            self._stop_motion()
+        self._drop_snap()
+        self._apply_preset(preset.id)
+
+    def _set_upload_status(self, html: str) -> None:
+        if html != self._upload_status:
+            self.upload_status.content = self._upload_status = html
+            self.client.flush()
 
     def _send_export(self, what: str) -> None:
         """A download of the data on screen (never in Solve mode: the worked solution, and the

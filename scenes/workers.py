@@ -32,6 +32,7 @@ import urllib.request
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TextIO
 
 from scenes.netaddr import Address, reach
@@ -231,14 +232,17 @@ def run_workers(command: Command, ports: Sequence[int], *, host: str,
 
 
 def worker_command(script: str, host: str, preset: str | None,
-                   present: bool = False) -> Command:
-    """``python <script> --host <host> --port <port> [--preset <preset>] [--present]``."""
+                   present: bool = False, presets_dir: Path | str | None = None) -> Command:
+    """``python <script> --host <host> --port <port> [--preset <preset>] [--present]
+    [--presets-dir DIR]``."""
     def command(port: int) -> list[str]:
         argv = [sys.executable, script, "--host", host, "--port", str(port)]
         if preset is not None:
             argv += ["--preset", preset]
         if present:
             argv.append("--present")
+        if presets_dir is not None:
+            argv += ["--presets-dir", str(Path(presets_dir).resolve())]
         return argv
 
     return command

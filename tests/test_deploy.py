@@ -443,3 +443,5 @@ def test_each_worker_gets_the_launchers_preset_and_presentation_flag() -> None:
     assert command(8082)[1:] == ["app.py", "--host", "127.0.0.1", "--port", "8082",
                                  "--preset", "exercise-8.1", "--present"]
     assert "--present" not in worker_command("app.py", "127.0.0.1", None)(8081)
+    teacher = worker_command("app.py", "127.0.0.1", None, presets_dir="lesson")(8083)
+    assert teacher[-2:] == ["--presets-dir", str(Path("lesson").resolve())]
