@@ -331,11 +331,19 @@ class Session:
                 f'<div class="k8-preset-notes">⚠ Preset files not loaded (fix them and '
                 f"restart):<ul>{notes}</ul></div>" if notes else "",
                 order=self.panel.order_after_preset(1 / 3))
-            self.upload = gui.add_upload_button(
-                "Open preset file (.toml)", mime_type=".toml",
-                hint="Load a preset file of your own into this tab only",
-                order=self.panel.order_after_preset(1 / 2))
-            self.upload_status = gui.add_html("", order=self.panel.order_after_preset(2 / 3))
+            self.export_folder = gui.add_folder("Files (export, open)", expand_by_default=False,
+                                                order=self.panel.order_after_results(11 / 12))
+            with self.export_folder:
+                self.export_problem = gui.add_button(
+                    "Download problem (JSON)",
+                    hint="The data on screen, as `python -m kinematics analyze FILE` reads them")
+                self.export_solution = gui.add_button(
+                    "Download worked solution (HTML)",
+                    hint="The derivation step by step, a page any browser shows")
+                self.upload = gui.add_upload_button(
+                    "Open preset file (.toml)", mime_type=".toml",
+                    hint="Load a preset file of your own into this tab only")
+                self.upload_status = gui.add_html("")
             self._upload_status = ""
 
             async def on_upload(event: Any) -> None:
@@ -345,15 +353,6 @@ class Session:
                               drop_pending=True)
 
             self.upload.on_upload(on_upload)
-            self.export_folder = gui.add_folder("Export", expand_by_default=False,
-                                                order=self.panel.order_after_results(11 / 12))
-            with self.export_folder:
-                self.export_problem = gui.add_button(
-                    "Download problem (JSON)",
-                    hint="The data on screen, as `python -m kinematics analyze FILE` reads them")
-                self.export_solution = gui.add_button(
-                    "Download worked solution (HTML)",
-                    hint="The derivation step by step, a page any browser shows")
 
             async def on_export(event: Any) -> None:
                 if getattr(event, "client", None) is not None:
@@ -742,7 +741,8 @@ class Session:
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
-            self.export_folder.visible = not self.solving
+            # Solve mode: the data and the derivation may answer parts (no export).
+            self.export_problem.visible = self.export_solution.visible = not self.solving
             self._sweep_for = self._sweep = None
             self.play_refusal = None
             self._show_motion_state()

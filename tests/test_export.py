@@ -95,7 +95,7 @@ def test_solution_page_escapes_the_data_text() -> None:
 
 def test_solve_mode_exports_nothing(server: viser.ViserServer) -> None:
     with make_session(server, "exercise-8.1") as s:
-        assert s.solving and not s.export_folder.visible
+        assert s.solving and not s.export_problem.visible and not s.export_solution.visible
         got = _downloads(s)
         click(s.export_solution, s)
         click(s.export_problem, s)
