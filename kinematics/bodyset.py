@@ -29,8 +29,15 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
+    "BodyElement",
     "ClosedMesh",
     "MinSpeedSet",
+    "Polygon",
+    "Sphere",
+    "element_on_mesh",
+    "polygon_min_speed_set",
+    "slowest",
+    "sphere_min_speed_set",
     "closed_mesh",
     "min_speed_set",
     "EmptyMeshError",
@@ -61,6 +68,28 @@ class ZeroAxisDirectionError(InputError):
 
 
 @dataclass(frozen=True)
+class BodyElement:
+    """Which element of the body the slowest points are (typed, for the UI to word).
+
+    kind
+        ``"vertex"`` (one corner), ``"edge"`` (a point or a piece of an edge between two
+        corners), ``"face"`` (a point or a piece inside a flat face), ``"surface"`` (a point of
+        a curved surface: the sphere) or ``"interior"`` (the screw axis crosses the body: the
+        slowest points are inside it, on the axis).
+    corners
+        (k, 3) the corners of the element: 1 for a vertex, 2 for an edge (its end points),
+        the polygon's corners for a face when they are known, (0, 3) otherwise.
+    data_points
+        for each corner, the index of the data point at that corner (None: no data point
+        there); filled by :func:`slowest`.
+    """
+
+    kind: str
+    corners: np.ndarray
+    data_points: tuple[int | None, ...] = ()
+
+
+@dataclass(frozen=True)
 class MinSpeedSet:
     """The set of body points with minimum speed.
 
@@ -82,6 +111,10 @@ class MinSpeedSet:
     points: np.ndarray
     distance: float
     segments: np.ndarray
+    element: BodyElement | None = None
+    """Which element of the body the set is (None: not classified)."""
+    speed: float | None = None
+    """The body's minimum speed, √((pitch·‖ω‖)² + ‖ω‖² distance²) (set by :func:`slowest`)."""
 
 
 # --------------------------------------------------------------------------- validation
@@ -429,7 +462,8 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
         points = segs[int(np.argmax(lengths))].copy()
     points.setflags(write=False)
     segs.setflags(write=False)
-    return MinSpeedSet(kind, points, float(distance), segs)
+    found = MinSpeedSet(kind, points, float(distance), segs)
+    return MinSpeedSet(kind, points, float(distance), segs, element_on_mesh(mesh, found))
 
 
 # --------------------------------------------------------------------------- points of the body
@@ -460,3 +494,250 @@ def distance_to_body(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray
             out[k] = float(np.min(_point_triangle_distance(np.repeat(point[None], len(tri), 0),
                                                            tri)))
     return out
+
+
+# --------------------------------------------------------------------------- which element
+
+
+def _face_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    norms = np.linalg.norm(n, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(norms[:, None] > 0, n / norms[:, None], 0.0)
+
+
+def _distinct_directions(normals: np.ndarray) -> list[np.ndarray]:
+    kept: list[np.ndarray] = []
+    for n in normals:
+        if not np.any(n):
+            continue
+        if all(float(n @ k) < 1.0 - 1e-9 for k in kept):
+            kept.append(n)
+    return kept
+
+
+def element_on_mesh(mesh: ClosedMesh, ms: MinSpeedSet) -> BodyElement:
+    """The element of a closed polyhedral mesh that ``ms`` (from :func:`min_speed_set` on it)
+    is: the faces the set's middle point lies on, by their distinct planes — none: inside, one:
+    a face, two: an edge, three or more: a vertex. Coplanar triangles (a cube's face cut in
+    two) count as one face, so a triangulation's diagonals are no edges."""
+    if ms.kind == "segment_on_axis":
+        return BodyElement("interior", np.zeros((0, 3)))
+    v, f, tol = mesh.vertices, mesh.faces, mesh.tol
+    x = np.asarray(ms.points, float).mean(axis=0)
+    tri = v[f]
+    dist = _point_triangle_distance(np.repeat(x[None], len(f), 0), tri)
+    on = dist <= 1e3 * tol
+    planes = _distinct_directions(_face_normals(v, f)[on])
+    if not planes:
+        return BodyElement("interior", np.zeros((0, 3)))
+    if len(planes) == 1:
+        return BodyElement("face", np.zeros((0, 3)))
+    if len(planes) >= 3:
+        k = int(np.argmin(np.linalg.norm(v - x, axis=1)))
+        return BodyElement("vertex", v[k][None].copy())
+    # An edge: the mesh edge through x (or along the set) between the two planes.
+    edges = np.concatenate([f[on][:, [0, 1]], f[on][:, [1, 2]], f[on][:, [2, 0]]])
+    a, b = v[edges[:, 0]], v[edges[:, 1]]
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    s = np.clip(np.einsum("ij,ij->i", x - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    r = np.linalg.norm(a + s[:, None] * d - x, axis=1)
+    k = int(np.argmin(r))
+    return BodyElement("edge", np.array([a[k], b[k]]))
+
+
+def _frozen(ms: MinSpeedSet) -> MinSpeedSet:
+    for arr in (ms.points, ms.segments):
+        arr.setflags(write=False)
+    return ms
+
+
+# --------------------------------------------------------------------------- analytic bodies
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """A ball, as the preset describes it (Exercise 8.13): not its triangulation."""
+
+    center: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """A flat convex plate: its corners in order (a triangle, Example 8.3.1), thickness 0."""
+
+    corners: np.ndarray
+
+
+def sphere_min_speed_set(sphere: Sphere, axis_point: np.ndarray,
+                         axis_direction: np.ndarray) -> MinSpeedSet:
+    """:func:`min_speed_set` for a ball: the chord of the axis when the axis meets the ball
+    (its ends exactly on the sphere), else the sphere's point nearest the axis."""
+    a, e = _validate_axis(axis_point, axis_direction)
+    c = _as_finite(sphere.center, "center", "a 3-vector", 1)
+    r = float(sphere.radius)
+    if not (np.isfinite(r) and r > 0):
+        raise DegenerateMeshError("the ball's radius must be a positive number", "radius")
+    foot = a + float((c - a) @ e) * e
+    off = c - foot
+    h = float(np.linalg.norm(off))
+    tol = RELATIVE_TOLERANCE * 2.0 * r
+    if h < r - tol:
+        half = float(np.sqrt(max(r * r - h * h, 0.0)))
+        pts = np.array([foot - half * e, foot + half * e])
+        return _frozen(MinSpeedSet("segment_on_axis", pts, 0.0, pts[None].copy(),
+                                   BodyElement("interior", np.zeros((0, 3)))))
+    if h <= tol:                          # cannot happen with h ≥ r − tol > 0; be safe
+        point = c + r * _unit_normal_to(e)
+    else:
+        point = c - r * off / h
+    pts = point[None]
+    return _frozen(MinSpeedSet("point", pts, max(h - r, 0.0), np.zeros((0, 2, 3)),
+                               BodyElement("surface", np.zeros((0, 3)))))
+
+
+def _unit_normal_to(e: np.ndarray) -> np.ndarray:
+    helper = np.zeros(3)
+    helper[int(np.argmin(np.abs(e)))] = 1.0
+    u = np.cross(e, helper)
+    return u / np.linalg.norm(u)
+
+
+def _segment_line(p: np.ndarray, q: np.ndarray, a: np.ndarray, e: np.ndarray, tol: float
+                  ) -> tuple[float, float, bool]:
+    """The parameter s ∈ [0, 1] of the point of segment pq nearest the line {a + t e}, its
+    distance, and whether the segment is parallel to the line (then every s is as near)."""
+    d = q - p
+    dp = d - float(d @ e) * e                       # the parts normal to the line
+    w = (p - a) - float((p - a) @ e) * e
+    dd = float(dp @ dp)
+    if dd <= tol * tol:
+        return 0.0, float(np.linalg.norm(w)), True
+    s = min(1.0, max(0.0, -float(w @ dp) / dd))
+    return s, float(np.linalg.norm(w + s * dp)), False
+
+
+def polygon_min_speed_set(polygon: Polygon, axis_point: np.ndarray,
+                          axis_direction: np.ndarray) -> MinSpeedSet:
+    """:func:`min_speed_set` for a flat convex plate of zero thickness (its corners in order).
+
+    The axis crosses the plate: that point (``"point"``, distance 0, on the face), or, for an
+    axis in the plate's plane, the chord of the plate it cuts (``"segment_on_axis"``). An axis
+    parallel to the plane above the plate: the chord under it (``"segment_near_axis"``, on the
+    face). Otherwise the nearest point lies on the rim: a corner, a point of an edge, or a
+    whole edge parallel to the axis.
+    """
+    a, e = _validate_axis(axis_point, axis_direction)
+    P = _as_finite(polygon.corners, "corners", "a (k, 3) array", 2)
+    k = len(P)
+    if k < 3:
+        raise DegenerateMeshError("a plate needs at least three corners", "corners")
+    size = float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
+    tol = RELATIVE_TOLERANCE * size
+    n = np.zeros(3)
+    for i in range(1, k - 1):
+        n += np.cross(P[i] - P[0], P[i + 1] - P[0])
+    nn = float(np.linalg.norm(n))
+    if not nn > tol * size:
+        raise DegenerateMeshError("the plate's corners are collinear: it has no area", "corners")
+    n /= nn
+    none = np.zeros((0, 3))
+    face = BodyElement("face", P.copy())
+
+    def inside(x: np.ndarray) -> bool:
+        return all(float(np.cross(P[(i + 1) % k] - P[i], x - P[i]) @ n) >= -tol * size
+                   for i in range(k))
+
+    en = float(e @ n)
+    if abs(en) > 1e-12:                               # the axis crosses the plane once
+        x = a + float((P[0] - a) @ n) / en * e
+        if inside(x):
+            return _frozen(MinSpeedSet("point", x[None], 0.0, np.zeros((0, 2, 3)), face))
+    else:                                             # parallel: the chord under the axis
+        height = float((a - P[0]) @ n)
+        base = a - height * n
+        ts: list[float] = []
+        for i in range(k):
+            p, q = P[i], P[(i + 1) % k]
+            m = np.cross(e, n)                        # in-plane normal of the line
+            fp, fq = float((p - base) @ m), float((q - base) @ m)
+            if abs(fp) <= tol and abs(fq) <= tol:
+                ts += [float((p - base) @ e), float((q - base) @ e)]
+            elif fp * fq <= 0.0 and fp != fq:
+                y = p + fp / (fp - fq) * (q - p)
+                ts.append(float((y - base) @ e))
+        if ts:
+            t0, t1 = min(ts), max(ts)
+            pts = np.array([base + t0 * e, base + t1 * e])
+            dist = abs(height)
+            on_axis = dist <= tol
+            if t1 - t0 <= tol:
+                return _frozen(MinSpeedSet("point", pts[:1], 0.0 if on_axis else dist,
+                                           np.zeros((0, 2, 3)), _rim_or_face(P, pts[0], tol,
+                                                                             face)))
+            kind = "segment_on_axis" if on_axis else "segment_near_axis"
+            element = (BodyElement("interior", none) if on_axis
+                       else _rim_or_face(P, 0.5 * (pts[0] + pts[1]), tol, face))
+            return _frozen(MinSpeedSet(kind, pts, 0.0 if on_axis else dist, pts[None].copy(),
+                                       element))
+    # The rim: the nearest corner or edge point.
+    best: tuple[float, int, float, bool] | None = None
+    for i in range(k):
+        s, d, parallel = _segment_line(P[i], P[(i + 1) % k], a, e, tol)
+        if best is None or d < best[0] - tol or (abs(d - best[0]) <= tol and parallel):
+            best = (d, i, s, parallel)
+    assert best is not None
+    d, i, s, parallel = best
+    p, q = P[i], P[(i + 1) % k]
+    if parallel:
+        pts = np.array([p, q]) if float((q - p) @ e) >= 0 else np.array([q, p])
+        return _frozen(MinSpeedSet("segment_near_axis", pts, d, pts[None].copy(),
+                                   BodyElement("edge", np.array([p, q]))))
+    x = p + s * (q - p)
+    return _frozen(MinSpeedSet("point", x[None], d, np.zeros((0, 2, 3)),
+                               _rim_or_face(P, x, tol, face)))
+
+
+def _rim_or_face(P: np.ndarray, x: np.ndarray, tol: float, face: BodyElement) -> BodyElement:
+    """A point of a plate: one of its corners, a point of an edge, or inside the face."""
+    k = len(P)
+    near = np.linalg.norm(P - x, axis=1)
+    j = int(np.argmin(near))
+    if near[j] <= 1e3 * tol:
+        return BodyElement("vertex", P[j][None].copy())
+    for i in range(k):
+        p, q = P[i], P[(i + 1) % k]
+        dq = q - p
+        t = float((x - p) @ dq) / float(dq @ dq)
+        if 0.0 <= t <= 1.0 and float(np.linalg.norm(p + t * dq - x)) <= 1e3 * tol:
+            return BodyElement("edge", np.array([p, q]))
+    return face
+
+
+# --------------------------------------------------------------------------- the slowest speed
+
+
+def slowest(ms: MinSpeedSet, axis_min_speed: float, omega_norm: float,
+            points: np.ndarray | None = None) -> MinSpeedSet:
+    """``ms`` with the body's minimum speed, √(s0² + ‖ω‖² d²) (s0 = |pitch|·‖ω‖ the speed on
+    the axis, d the set's distance to it), and, for its element's corners, which data points
+    sit there (within the set's tolerance of the points' spread)."""
+    speed = float(np.hypot(axis_min_speed, omega_norm * ms.distance))
+    element = ms.element
+    if element is not None and points is not None and len(element.corners):
+        pts = np.asarray(points, float)
+        spread = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))) if len(pts) else 0.0
+        tol = 1e-9 * max(spread, 1e-300)
+        found: list[int | None] = []
+        for corner in element.corners:
+            dist = np.linalg.norm(pts - corner, axis=1)
+            j = int(np.argmin(dist))
+            found.append(j if dist[j] <= tol else None)
+        corners = element.corners
+        if len(found) > 1 and all(j is not None for j in found):   # P1–P3, not P3–P1
+            order = np.argsort([j for j in found if j is not None])
+            corners, found = corners[order], [found[i] for i in order]
+        element = BodyElement(element.kind, corners, tuple(found))
+    return MinSpeedSet(ms.kind, ms.points, ms.distance, ms.segments, element, speed)

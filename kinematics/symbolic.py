@@ -29,7 +29,8 @@ import sympy
 from kinematics.errors import InputError
 from kinematics.radicals import expression_cost, is_exact, radical_form
 
-__all__ = ["TIME_BUDGET", "exact_omega", "exact_omega_dot", "exact_screw"]
+__all__ = ["TIME_BUDGET", "exact_omega", "exact_omega_dot", "exact_screw",
+           "exact_slowest_speeds"]
 
 TIME_BUDGET = 2.0
 """Seconds after which an exact computation is abandoned (``None``)."""
@@ -309,3 +310,36 @@ def exact_wrench(points: Any, moments: Any, *, time_budget: float | None = None
         return None
     return {"force": -w, "line_point": screw["point"], "line_direction": -screw["direction"],
             "min_moment": screw["axis_velocity"], "pitch": -screw["pitch"]}
+
+
+def exact_slowest_speeds(velocities: Any, *, time_budget: float | None = None
+                         ) -> dict[tuple[int, ...], Any] | None:
+    """Exact speeds where a body's slowest points can be, from the data alone: keyed ``(i,)``
+    the speed ‖ṗᵢ‖ of data point i (the slowest point a vertex there: Example 8.3.1 (c),
+    (4 − √3)/4 at P2), keyed ``(i, j)`` the least speed on the line through data points i and
+    j (the slowest point inside the edge PᵢPⱼ: Exercise 8.1 (e), √2/2 at the midpoint of
+    P1P2). The velocity is affine along the line, ṗᵢ + s(ṗⱼ − ṗᵢ), so its least squared
+    length is ‖ṗᵢ‖² − (ṗᵢ·d)²/‖d‖², d = ṗⱼ − ṗᵢ (‖ṗᵢ‖ when d = 0: a line parallel to the
+    axis). For up to 4 points (6 lines); None for more, on inexact inputs or timeout."""
+    vel = _exact_matrix(_rows(velocities, "velocities"))
+    if vel is None or vel.rows > 4:
+        return None
+    clock = _Clock(time_budget)
+    out: dict[tuple[int, ...], Any] = {}
+    try:
+        rows = [vel.row(i).T for i in range(vel.rows)]
+        for i, v in enumerate(rows):
+            out[(i,)] = _simp(sympy.sqrt(_simp(v.dot(v), clock)), clock)
+        for i in range(len(rows)):
+            for j in range(i + 1, len(rows)):
+                d = rows[j] - rows[i]
+                dd = _simp(d.dot(d), clock)
+                if dd == 0:
+                    out[(i, j)] = out[(i,)]
+                    continue
+                vd = _simp(rows[i].dot(d), clock)
+                least2 = _simp(rows[i].dot(rows[i]) - vd * vd / dd, clock)
+                out[(i, j)] = _simp(sympy.sqrt(least2), clock)
+    except (_Timeout, *_COMPUTE_ERRORS):
+        return None
+    return out

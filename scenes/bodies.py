@@ -17,7 +17,15 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kinematics.bodyset import MinSpeedSet, closed_mesh, min_speed_set
+from kinematics.bodyset import (
+    MinSpeedSet,
+    Polygon,
+    Sphere,
+    closed_mesh,
+    min_speed_set,
+    polygon_min_speed_set,
+    sphere_min_speed_set,
+)
 
 SHAPES = ("cube", "plate", "tetrahedron", "ball", "mesh")
 
@@ -81,10 +89,18 @@ MIN_SPEED_CACHE = 64
 class Body:
     """A preset's body, built once per :class:`BodySpec` and shared read-only by every
     session that shows it (:func:`shared_body`): the mesh, its arrays as the browser gets
-    them, and the minimum-speed sets already found on it, by screw axis."""
+    them, and the minimum-speed sets already found on it, by screw axis.
 
-    def __init__(self, mesh: trimesh.Trimesh) -> None:
+    ``analytic``: the body as the preset describes it, when that is not its triangulation —
+    a ball (:class:`~kinematics.bodyset.Sphere`: the chord of the axis ends on the sphere, not
+    on a facet 0.4 % inside it) or a plate (:class:`~kinematics.bodyset.Polygon`: a flat
+    triangle, whose slowest point lies in its plane, not on the face of the 2 %-thick slab
+    drawn). The minimum-speed set is found on it; the mesh is what is drawn."""
+
+    def __init__(self, mesh: trimesh.Trimesh, analytic: Sphere | Polygon | None = None
+                 ) -> None:
         self.mesh = mesh
+        self.analytic = analytic
         self.vertices = np.asarray(mesh.vertices, dtype=float)
         self.faces = np.asarray(mesh.faces, dtype=np.int64)
         self.vertices.setflags(write=False)
@@ -102,7 +118,12 @@ class Body:
             if found is not None:
                 self._min_speed.move_to_end(key)
                 return found
-        result = min_speed_set(self._closed, None, axis_point, axis_direction)
+        if isinstance(self.analytic, Sphere):
+            result = sphere_min_speed_set(self.analytic, axis_point, axis_direction)
+        elif isinstance(self.analytic, Polygon):
+            result = polygon_min_speed_set(self.analytic, axis_point, axis_direction)
+        else:
+            result = min_speed_set(self._closed, None, axis_point, axis_direction)
         with self._lock:
             self._min_speed[key] = result
             while len(self._min_speed) > MIN_SPEED_CACHE:
@@ -117,7 +138,17 @@ def _axis_key(axis_point: np.ndarray, axis_direction: np.ndarray) -> bytes:
 @lru_cache(maxsize=32)
 def shared_body(spec: BodySpec) -> Body:
     """The :class:`Body` of ``spec``, built on first use (then shared; do not modify it)."""
-    return Body(build_body(spec))
+    return Body(build_body(spec), analytic_body(spec))
+
+
+def analytic_body(spec: BodySpec) -> Sphere | Polygon | None:
+    """The exact shape of a ball or a plate (None for a cube, a tetrahedron, a mesh file:
+    their triangulations are exact already, or all there is)."""
+    if spec.shape == "ball" and spec.center is not None and spec.radius is not None:
+        return Sphere(np.asarray(spec.center, dtype=float), float(spec.radius))
+    if spec.shape == "plate" and spec.vertices is not None:
+        return Polygon(np.asarray(spec.vertices, dtype=float))
+    return None
 
 
 def _vec(value: object, field: str) -> np.ndarray:

@@ -174,7 +174,11 @@ def compute_forms(key: ExactKey, budget: float | None = None,
             partial(first)
         screw = _within(_computing(budget), partial_fn(symbolic.exact_screw, clock), p, v,
                         omega)
-        return replace(first, screw=_laid_out(screw, budget), complete=True)
+        speeds = _within(_computing(budget), partial_fn(symbolic.exact_slowest_speeds, clock),
+                         v)
+        return replace(first, screw=_laid_out(screw, budget), complete=True,
+                       speeds=None if speeds is None else {
+                           k: _layout(x, budget) for k, x in speeds.items()})
     except ExpressionError:
         log.exception("exact input refused by the exact parser: %r", key)
         return ExactForms(key)

@@ -331,14 +331,15 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
         acc_ok = a.acceleration is not None and a.acceleration.compatible and not fit
         ex_wd_trace = ex_wd if acc_ok else None
         wd_unit = _unit(units.omega_dot)
-        rows.append(_row("ω̇, robust form<br><small>(8.33)</small>",
+        rows.append(_row("ω̇, robust form<br><small>ω̇ = 2J⁻¹vect(P̈Pᵀ − Ω²R) (8.33)</small>",
                          (vector_html(a.omega_dot, ex_wd, mag.omega_dot) + wd_unit)
                          if a.omega_dot is not None else "not determined"))
         rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>",
                          _trace_cell(tf, tf.omega_dot, ex_wd_trace, wd_unit, mag.omega_dot)))
     fit_badge = (' <span class="fit-badge">best rigid fit (least squares)</span>' if fit
                  else "")
-    out.append(("omega", f'<h4>Angular velocity{fit_badge}</h4>'
+    waiting = exact_pending and exact is None
+    out.append(("omega", f'<h4>Angular velocity{fit_badge}{_updating(waiting)}</h4>'
                          f'<table class="results">{"".join(rows)}</table>'))
 
     axis = a.screw_axis
@@ -353,7 +354,7 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
             _row("pitch p = ω·ċ/‖ω‖²", scalar_html(axis.pitch, _field(screw, "pitch"),
                                                     mag.length)
                  + _unit(units.length)),
-            _row("minimum speed |p|‖ω‖", scalar_html(axis.min_speed,
+            _row("speed on the axis |p|‖ω‖", scalar_html(axis.min_speed,
                                                       _field(screw, "min_speed"),
                                                       mag.speed)
                  + _unit(units.velocity)),
@@ -362,9 +363,13 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
                              mag.speed)
                  + _unit(units.velocity)),
         ]
-        out.append(("screw", f'<h4>Instantaneous screw axis{fit_badge}</h4>'
+        screw_waiting = exact_pending and (exact is None or exact.screw is None)
+        out.append(("screw", f'<h4>Instantaneous screw axis{fit_badge}'
+                             f'{_updating(screw_waiting)}</h4>'
                              f'<table class="results">{"".join(rows)}</table>'))
-        out.append(("min_speed", min_speed_html(a.min_speed_set, units, mag.length)))
+        out.append(("min_speed", min_speed_html(a.min_speed_set, units, mag.length,
+                                                state.labels, exact, mag.speed,
+                                                screw_waiting)))
 
     out.append(("acceleration", compatibility_html(a.acceleration, "Accelerations",
                                                    "P̈ᵀP + 2ṖᵀṖ + PᵀP̈")))
@@ -377,7 +382,13 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
     return [block for block in out if block[1]]
 
 
-_PENDING = '<p class="pending">computing the exact forms…</p>'
+_PENDING = ('<p class="pending" role="status"><b>Updating…</b> computing the exact forms '
+            "(the decimals shown are up to date)</p>")
+
+
+def _updating(pending: bool) -> str:
+    """Beside a heading whose exact forms are still on their way: a word, not a colour."""
+    return ' <span class="updating" role="status">Updating…</span>' if pending else ""
 _GAVE_UP = ('<p class="pending">no exact forms: they took too long to compute '
             "(the decimals above stand)</p>")
 
@@ -396,22 +407,81 @@ def _notes_html(notes: Sequence[Note]) -> str:
     return f'<h4>Notes</h4><ul class="warnings">{items}</ul>'
 
 
-def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0) -> str:
+def _corner_name(corner: np.ndarray, data_point: int | None, labels: Sequence[str],
+                 length: float) -> str:
+    """A corner of the body: the label of the data point there ("P2"), else its coordinates."""
+    if data_point is not None and 0 <= data_point < len(labels):
+        return esc(labels[data_point])
+    return float_vector(corner, length)
+
+
+def _slowest_exact(ms: MinSpeedSet, exact: ExactForms | None) -> ExactValue | None:
+    """The exact form of the body's slowest speed, when the worker gave one for this element:
+    a data point's speed (a vertex there), the least speed on the line of two data points (a
+    point inside that edge), the speed on the axis (the axis crosses the body)."""
+    if exact is None:
+        return None
+    el = ms.element
+    if el is None:
+        return None
+    on_axis = ms.distance == 0.0 and el.kind in ("interior", "face")
+    if on_axis:
+        return _field(exact.screw, "min_speed")
+    if exact.speeds is None or any(i is None for i in el.data_points):
+        return None
+    idx = tuple(sorted(i for i in el.data_points if i is not None))
+    if el.kind == "vertex" and len(idx) == 1:
+        return exact.speeds.get(idx)
+    if el.kind == "edge" and len(idx) == 2 and ms.kind == "point":
+        return exact.speeds.get(idx)
+    return None
+
+
+def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0,
+                   labels: Sequence[str] = (), exact: ExactForms | None = None,
+                   speed_scale: float = 0.0, pending: bool = False) -> str:
+    """Which points of the body are slowest, which element of the body they are (worded from
+    the typed :class:`~kinematics.bodyset.BodyElement`) and the body's minimum speed, exact
+    when the worker gave it."""
     if ms is None:
         return ""
     pts = np.asarray(ms.points, float)
     unit = _unit(units.length)
+    el = ms.element
+    kind = el.kind if el is not None else ""
+    corners = [] if el is None else [
+        _corner_name(c, el.data_points[i] if i < len(el.data_points) else None, labels, length)
+        for i, c in enumerate(np.asarray(el.corners, float))]
+    at = f", at distance {number(ms.distance, length)}{unit} from the ISA"
+    span = f"from {float_vector(pts[0], length)} to {float_vector(pts[-1], length)}{unit}"
     if ms.kind == "segment_on_axis":
-        text = (f"the piece of the ISA inside the body, from {float_vector(pts[0], length)} to "
-                f"{float_vector(pts[1], length)}{unit}")
+        text = f"the piece of the ISA inside the body, {span}"
     elif ms.kind == "segment_near_axis":
-        text = (f"the body edge/face segment nearest the ISA, from "
-                f"{float_vector(pts[0], length)} to {float_vector(pts[1], length)}{unit}, "
-                f"at distance {number(ms.distance, length)}{unit}")
+        if kind == "edge" and len(corners) == 2:
+            text = f"the edge {corners[0]}–{corners[1]}, parallel to the ISA, {span}{at}"
+        else:
+            text = f"a segment of a face, parallel to the ISA, {span}{at}"
+    elif kind == "vertex" and corners:
+        where = (f" {float_vector(pts[0], length)}{unit}"
+                 if el is not None and el.data_points and el.data_points[0] is not None else "")
+        text = f"the vertex {corners[0]}{where}{at}"
+    elif kind == "edge" and len(corners) == 2:
+        text = (f"the point {float_vector(pts[0], length)}{unit} of the edge "
+                f"{corners[0]}–{corners[1]}{at}")
+    elif kind == "face" and ms.distance == 0.0:
+        text = f"the point {float_vector(pts[0], length)}{unit} where the ISA crosses the plate"
+    elif kind == "face":
+        text = f"the point {float_vector(pts[0], length)}{unit} inside a face{at}"
+    elif kind == "surface":
+        text = f"the point {float_vector(pts[0], length)}{unit} of the surface nearest the ISA{at}"
     else:
-        text = (f"the single body point {float_vector(pts[0], length)}{unit}, at distance "
-                f"{number(ms.distance, length)}{unit} from the ISA")
-    return f'<p class="minset"><b>Points of minimum speed:</b> {text}</p>'
+        text = f"the single body point {float_vector(pts[0], length)}{unit}{at}"
+    speed = ""
+    if ms.speed is not None:
+        value = scalar_html(ms.speed, _slowest_exact(ms, exact), speed_scale)
+        speed = (f'<br><b>Minimum speed of the body:</b> {value}{_unit(units.velocity)}'
+                 f'{_updating(pending)}')
+    return f'<p class="minset"><b>Points of minimum speed:</b> {text}{speed}</p>'
 
 
 def conditions_html(comp: Compatibility | None, title: str) -> str:
@@ -451,7 +521,8 @@ def wrench_blocks(w: WrenchAnalysis, state: State, units: Units, exact: ExactFor
                          + _unit(units.moment)))
     out: list[Block] = [
         ("moments", compatibility_html(w.compatibility, "Moments", "MᵀP + PᵀM")),
-        ("wrench", f'<h4>Wrench{fit_badge}</h4><table class="results">{"".join(rows)}</table>'),
+        ("wrench", f'<h4>Wrench{fit_badge}{_updating(exact_pending and exact is None)}</h4>'
+                   f'<table class="results">{"".join(rows)}</table>'),
         ("notes", _notes_html(w.warnings)),
         ("pending", _exact_note(exact, exact_pending)),
     ]

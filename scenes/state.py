@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
+from kinematics.bodyset import slowest
 from kinematics.decimals import format_float
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.grammar_float import read_vector_text
@@ -215,8 +216,10 @@ def compute(state: State, body: Body | None) -> Results:
         )
         axis = analysis.screw_axis
         if body is not None and axis is not None:
-            analysis = dataclasses.replace(
-                analysis, min_speed_set=body.min_speed_set(axis.point, axis.direction))
+            found = body.min_speed_set(axis.point, axis.direction)
+            omega_norm = 0.0 if analysis.omega is None else float(np.linalg.norm(analysis.omega))
+            analysis = dataclasses.replace(analysis, min_speed_set=slowest(
+                found, axis.min_speed, omega_norm, analysis.points))
         return Results(state, analysis=analysis)
     except KinematicsError as exc:
         return Results(state, error=str(exc))
@@ -276,6 +279,10 @@ class ExactForms:
     """``point``, ``direction``, ``pitch``, ``min_speed``, ``axis_velocity``."""
     wrench: Mapping[str, ExactValue | None] | None = None
     """``force``, ``line_point``, ``line_direction``, ``min_moment``, ``pitch``."""
+    speeds: Mapping[tuple[int, ...], ExactValue | None] | None = None
+    """The exact speed of data point i, keyed ``(i,)``, and the least speed on the line of
+    data points i and j, keyed ``(i, j)``: the body's slowest speed when its slowest point is
+    a vertex or an edge point there (:func:`kinematics.symbolic.exact_slowest_speeds`)."""
     complete: bool = True
     """False for the first delivery of a job: ω and ω̇ (the screw axis follows)."""
     timed_out: bool = False

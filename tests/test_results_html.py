@@ -99,7 +99,9 @@ def test_exact_forms_and_the_pending_note() -> None:
     assert 'aria-label="½(−1, √2, 0)"' in dict(blocks)["omega"]  # Example 8.3.1: ω exact
     assert "pending" not in dict(blocks)
     pending, _ = rendered("example-8.3.1", pending=True)
-    assert dict(pending)["pending"] == '<p class="pending">computing the exact forms…</p>'
+    assert dict(pending)["pending"] == (
+        '<p class="pending" role="status"><b>Updating…</b> computing the exact forms '
+        "(the decimals shown are up to date)</p>")
 
 
 def _snapshot_cases() -> list[str]:
@@ -119,7 +121,19 @@ def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(case: str
         kind, index = field.rstrip("]").split("[")
         state = state.with_entry((kind, int(index)), read_entry(text, field))
     html = results_html(compute(state, None), Units(PRESETS[preset_id]), forms_of(state))
+    for before, now in RENAMED_SINCE_SNAPSHOT:
+        expected = expected.replace(before, now)
     assert html == expected
+
+
+RENAMED_SINCE_SNAPSHOT = (
+    # Issue 9: the axis's speed is not the body's slowest speed (stated under the axis);
+    # every ω/ω̇ row names its equation.
+    ("minimum speed |p|‖ω‖", "speed on the axis |p|‖ω‖"),
+    ("ω̇, robust form<br><small>(8.33)</small>",
+     "ω̇, robust form<br><small>ω̇ = 2J⁻¹vect(P̈Pᵀ − Ω²R) (8.33)</small>"),
+)
+"""The row names changed on purpose since the snapshot; nothing else in it may change."""
 
 
 def test_a_timed_out_exact_form_leaves_the_decimals_and_says_so() -> None:
