@@ -150,12 +150,13 @@ class Panel:
         self._given_html = ""
         self.reset = gui.add_button("Reset to preset")
         self.reset.on_click(self._on_reset)
+        # No hint (tooltip) here: a tooltip opens above its control, and the pointer rests
+        # on this row after a preset is picked from the list above: it covered "Reset to
+        # preset". The options say what is dragged.
         self.drag = gui.add_dropdown("Drag", options=("velocities", "points"),
-                                     initial_value="velocities",
-                                     hint="What the handles in the scene move")
+                                     initial_value="velocities")
         self.drag.on_update(self._on_drag)
-        self.show_acc = gui.add_checkbox("Show p̈, ω̇", initial_value=False,
-                                         hint="Acceleration arrows and the angular acceleration")
+        self.show_acc = gui.add_checkbox("Show p̈, ω̇", initial_value=False)
         self.show_acc.on_update(self._on_show_acc)
         # Display toggles, folded (secondary: the results stay above the fold at 1280×720).
         self.display = gui.add_folder("Display", expand_by_default=present)
