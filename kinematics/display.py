@@ -26,6 +26,7 @@ __all__ = [
     "format_float",
     "mathml",
     "mathml_matrix",
+    "mathml_row_vector",
     "mathml_vector",
     "matrix_text",
     "vector_text",
@@ -379,6 +380,23 @@ def mathml_vector(exprs: Iterable[Any], rational: bool = False) -> str:
     rational factor only when ``rational``)."""
     values = list(exprs)
     return _mathml_grid(values, (len(values), 1), rational=rational)
+
+
+def mathml_row_vector(exprs: Iterable[Any], rational: bool = False) -> str:
+    """Presentation MathML for a vector written as a row, as :func:`vector_text` writes it
+    (common factor in front): ½(−1, √2, 0) — the results panel's one orientation, the same
+    as its decimals (a fragment; a rational factor only when ``rational``)."""
+    values = list(exprs)
+    split = split_common_factor(values, rational)
+    if split is None:
+        cells = [_mn_float(float_of(v)) for v in values]
+        prefix = ""
+    else:
+        factor, entries = split
+        cells = [_m(_tree(e)) for e in entries]
+        prefix = _prefix_mathml(factor)
+    row = _mrow(_mo("("), _mo(",").join(cells), _mo(")"))
+    return _mrow(prefix, row) if prefix else row
 
 
 def mathml_matrix(rows: Iterable[Iterable[Any]], marked: Iterable[tuple[int, int]] = (),

@@ -30,7 +30,7 @@ from typing import Any, TypeVar
 import sympy
 
 from kinematics import symbolic
-from kinematics.display import exact_text, mathml, mathml_vector, vector_text
+from kinematics.display import exact_text, mathml, mathml_row_vector, vector_text
 from kinematics.errors import ExpressionError
 from kinematics.expressions import parse_expression
 from scenes.state import ExactForms, ExactKey, ExactValue
@@ -91,7 +91,7 @@ def vector_value(exprs: Sequence[Any]) -> ExactValue | None:
     shows the floats, as it always did)."""
     try:
         values = list(exprs)
-        return ExactValue(mathml_vector(values), vector_text(values),
+        return ExactValue(mathml_row_vector(values), vector_text(values),
                           tuple(float(e) for e in values))
     except Exception:  # noqa: BLE001 - an odd expression: the floats stay on screen
         return None

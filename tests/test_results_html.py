@@ -109,10 +109,18 @@ def _snapshot_cases() -> list[str]:
 
 
 @pytest.mark.parametrize("case", _snapshot_cases())
-def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(case: str) -> None:
+def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(
+        case: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """The HTML of every preset, and of typed edits with radicals and π, with the exact
     forms laid out by the worker function and pasted as strings, is the HTML main rendered
-    with sympy in the serving process (6ab9b0a; tests/data/results_html_6ab9b0a.json)."""
+    with sympy in the serving process (6ab9b0a; tests/data/results_html_6ab9b0a.json).
+    The snapshot has the exact vectors as columns, as they were laid out then (issue 9 made
+    them rows: test_exact_vectors_are_rows_as_the_decimals_are)."""
+    import kinematics.display
+    import scenes.exact_worker
+
+    monkeypatch.setattr(scenes.exact_worker, "mathml_row_vector",
+                        kinematics.display.mathml_vector)
     expected = json.loads(SNAPSHOT.read_text(encoding="utf-8"))["html"][case]
     preset_id, _, edit = case.partition(" ")
     state = state_from_preset(PRESETS[preset_id])
@@ -208,3 +216,16 @@ def test_worked_solutions_are_shown_folded_and_escaped() -> None:
                                   label="a", question="q",
                                   explanation="<img src=x onerror=alert(1)>"),)})
     assert "<img" not in about_html(evil)
+
+
+def test_exact_vectors_are_rows_as_the_decimals_are() -> None:
+    """One orientation in the results: an exact vector is written as a row, ½(−1, √2, 0),
+    like its decimals (−0.5, 0.7071, 0) beside it — no column vectors (no <mtable>)."""
+    blocks, _ = rendered("example-8.3.1", exact=True)
+    for key in ("omega", "screw"):
+        assert "<mtable>" not in dict(blocks)[key], key
+    omega = dict(blocks)["omega"]
+    assert ('<math aria-label="½(−1, √2, 0)"><mrow><mfrac><mrow><mn>1</mn></mrow><mrow><mn>2'
+            '</mn></mrow></mfrac><mo>⁢</mo><mrow><mo>(</mo><mrow><mo>−</mo><mn>1</mn></mrow>'
+            '<mo>,</mo><msqrt><mn>2</mn></msqrt><mo>,</mo><mn>0</mn><mo>)</mo></mrow></mrow>'
+            '</math>') in omega, omega
