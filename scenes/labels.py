@@ -250,6 +250,9 @@ _UNIT = _DIRS / np.hypot(_DIRS[:, 0], _DIRS[:, 1])[:, None]
 _ORDERS = {first: [RING.index(first)] + [k for k in range(len(RING)) if RING[k] != first]
            for first in RING}
 _STEPS = np.arange(RING_STEPS, dtype=float)
+_UNIT_F = [(float(u[0]), float(u[1])) for u in _UNIT]
+FAST_STEPS = 2
+"""Ring steps tried one spot at a time before every spot is costed at once."""
 
 
 class _Obstacles:
@@ -257,13 +260,25 @@ class _Obstacles:
 
     def __init__(self, capacity: int) -> None:
         self.boxes = np.empty((max(capacity, 1), 4))
+        self.rows: list[Box] = []
+        """The same boxes as tuples of floats (for the fast path)."""
         self.n = 0
 
     def add(self, box: Box) -> None:
         if self.n == len(self.boxes):
             self.boxes = np.concatenate([self.boxes, np.empty_like(self.boxes)])
         self.boxes[self.n] = box
+        self.rows.append(box)
         self.n += 1
+
+    def hits(self, box: Box) -> bool:
+        """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way)."""
+        x0, y0, x1, y1 = box
+        for ox0, oy0, ox1, oy1 in self.rows[:self.n]:
+            if ((x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0) > TOUCH_PX
+                    and (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0) > TOUCH_PX):
+                return True
+        return False
 
     def covered(self, cand: np.ndarray) -> np.ndarray:
         """Area of each candidate box (…, 4) covered by the obstacles (summed)."""
@@ -293,9 +308,25 @@ def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) ->
     """The spot around ``px`` of least cost: covered area (px²) + ring step + the shift that
     keeps it on screen (px, times SHIFT_COST) + a large cost if it cannot fit at all; the
     first spot, in ring order, that costs no more than its step (free and unshifted) wins."""
-    cand = _candidates(px, label)
     x0, y0, x1, y1 = viewport.bounds()
     w, h = label.size
+    # Fast path, the usual case: one of the nearest spots is on screen and free, found in
+    # ring order with plain floats (a numpy evaluation of every spot costs several times
+    # more than trying a few).
+    order = _ORDERS.get(label.first)
+    if order is None:
+        raise ValueError(f"not a ring direction: {label.first}")
+    for step in range(FAST_STEPS):
+        for k in order:
+            dx, dy = RING[k]
+            ux, uy = _UNIT_F[k]
+            bx = px[0] + dx * (w / 2 + 5) + ux * STEP_PX * step - w / 2
+            by = px[1] + dy * (h / 2 + 3) + uy * STEP_PX * step - h / 2
+            if x0 <= bx and bx + w <= x1 and y0 <= by and by + h <= y1:
+                box = (bx, by, bx + w, by + h)
+                if not obstacles.hits(box):
+                    return box
+    cand = _candidates(px, label)
     # Shift each spot into the viewport (a label wider than the screen stays off it).
     dx = np.maximum(x0 - cand[..., 0], 0.0) - np.maximum(cand[..., 2] - x1, 0.0)
     dy = np.maximum(y0 - cand[..., 1], 0.0) - np.maximum(cand[..., 3] - y1, 0.0)

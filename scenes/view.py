@@ -96,6 +96,12 @@ DIAMOND = (0.9238795, 0.2705981, 0.2705981, 0.0)
 SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 MOVED_PX = 0.5
 """A label whose new spot is within this much of where the browser draws it is not sent."""
+MARK = (150, 150, 150)
+"""The marks' grey: lighter than the data points' (their diamond shape and label say what
+they are)."""
+LEADER_PX = 9.0
+"""A label whose box is farther than this from its anchor gets a leader line to it."""
+LEADER = (120, 120, 120)
 
 
 def vector_name(symbol: str, point_label: str) -> str:
@@ -127,6 +133,7 @@ class View:
         """The camera the labels are laid out for: the one this preset opened with, then the
         client's live camera (:meth:`follow_camera`)."""
         self._layout_projection: Projection | None = None
+        self.leaders: Node | None = None
         self._layout_input: tuple[Any, ...] | None = None
         """The last update's label layout input: (labelled nodes, labels, fixed, headline)."""
         self._nodes: list[Node | ArrowBatch] = []
@@ -288,7 +295,7 @@ class View:
         for k, (text, at) in enumerate(marks):
             where = vec3(at)
             marker = self._keep(Node(partial(
-                self.scene.add_box, f"{root}_mark{k}", color=shade(GREY),
+                self.scene.add_box, f"{root}_mark{k}", color=MARK,
                 dimensions=(1.1 * r_pt,) * 3, wxyz=DIAMOND, cast_shadow=False,
                 receive_shadow=False), assign=fastprops.assign))
             marker.show(position=where)
@@ -343,6 +350,8 @@ class View:
                                             anchor="bottom-right", scale=0.85)
         self.axis_velocity_label = self._label(f"{root}_axis_velocity_label", "pω",
                                                scale=0.85)
+        # Leader lines from labels set apart from what they name (one node for all).
+        self.leaders = self._lines(f"{root}_leaders", LEADER, 0.0015 * t * L)
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
         self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
@@ -670,6 +679,7 @@ class View:
                 self.verdict.show(anchor="center-center", position=layout.headline)
             else:
                 self.verdict.hide()
+        self._leaders(labels, layout)
         for node, position, box in zip(nodes, layout.labels, layout.boxes):
             if position is None or box is None:
                 node.hide()
@@ -683,6 +693,34 @@ class View:
                         seen[1] - cy) <= MOVED_PX:
                     continue
             node.set(position=position)
+
+    def _leaders(self, labels: Sequence[Label], layout: Layout) -> None:
+        """A thin line from each anchor to its label's box, for the labels the layout had to
+        set apart (farther than ``LEADER_PX``): which point a label names stays clear."""
+        assert self.projection is not None
+        segs = []
+        for label, box in zip(labels, layout.boxes):
+            if box is None:
+                continue
+            for point in (label.anchor, *label.also):
+                px = self.projection.to_screen(point)
+                if px is not None and self.viewport.shows(px[0], px[1]):
+                    break
+            else:
+                continue
+            nx = min(max(px[0], box[0]), box[2])
+            ny = min(max(px[1], box[1]), box[3])
+            d = float(np.hypot(nx - px[0], ny - px[1]))
+            if d <= LEADER_PX:
+                continue
+            start = 4.0 / d  # from 4 px off the anchor (its marker stays clear)
+            sx, sy = px[0] + start * (nx - px[0]), px[1] + start * (ny - px[1])
+            segs.append((self.projection.to_world(sx, sy, px[2]),
+                         self.projection.to_world(nx, ny, px[2])))
+        if segs and self.leaders is not None:
+            self.leaders.show(points=np.array(segs, dtype=np.float32))
+        elif self.leaders is not None:
+            self.leaders.hide()
 
     def follow_camera(self, position: Sequence[float], wxyz: Sequence[float], fov: float,
                       width: float, height: float) -> int:
@@ -708,6 +746,8 @@ class View:
         self._apply_layout()
         nodes, _, headline = self._layout_input
         changes = sum(node.commit() for node in nodes)
+        if self.leaders is not None:
+            changes += self.leaders.commit()
         if headline is not None:
             changes += self.verdict.commit()
         return changes

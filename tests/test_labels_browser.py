@@ -171,9 +171,7 @@ def orbit(session: Session, page: Any, size: dict[str, int]) -> None:
     x, y = 0.3 * size["width"], 0.55 * size["height"]
     page.mouse.move(x, y)
     page.mouse.down()
-    for k in range(1, 11):
-        page.mouse.move(x + 12 * k, y + 4 * k)
-        time.sleep(0.03)
+    page.mouse.move(x + 120, y + 40, steps=4)  # software WebGL: each event waits for a frame
     page.mouse.up()
     session.set_show_handles(True)
 
