@@ -318,10 +318,10 @@ def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) ->
         raise ValueError(f"not a ring direction: {label.first}")
     for step in range(FAST_STEPS):
         for k in order:
-            dx, dy = RING[k]
+            sx, sy = RING[k]
             ux, uy = _UNIT_F[k]
-            bx = px[0] + dx * (w / 2 + 5) + ux * STEP_PX * step - w / 2
-            by = px[1] + dy * (h / 2 + 3) + uy * STEP_PX * step - h / 2
+            bx = px[0] + sx * (w / 2 + 5) + ux * STEP_PX * step - w / 2
+            by = px[1] + sy * (h / 2 + 3) + uy * STEP_PX * step - h / 2
             if x0 <= bx and bx + w <= x1 and y0 <= by and by + h <= y1:
                 box = (bx, by, bx + w, by + h)
                 if not obstacles.hits(box):

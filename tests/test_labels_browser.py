@@ -194,7 +194,8 @@ def test_labels_apart_and_on_screen_for_every_preset(
         page = context.new_page()
         page.set_default_timeout(30_000)
         page.goto(server.url)
-        page.wait_for_selector(".k8-results .verdict", state="attached")
+        # The first render of a 1920×1080 tab in software WebGL on a shared machine.
+        page.wait_for_selector(".k8-results .verdict", state="attached", timeout=120_000)
         dismiss_webgl_notice(page)
         session = server.newest()
         counts = {}
@@ -224,7 +225,7 @@ def test_the_reported_camera_is_the_opening_camera(browser: Any, server: Server)
     try:
         page = context.new_page()
         page.goto(server.url)
-        page.wait_for_selector(".k8-results .verdict", state="attached")
+        page.wait_for_selector(".k8-results .verdict", state="attached", timeout=120_000)
         session = server.newest()
         load(session, "example-8.3.1")
         camera_settled(session)
