@@ -29,9 +29,8 @@ Box = tuple[float, float, float, float]
 
 FOV = float(np.radians(75.0))
 """viser's default vertical field of view."""
-CHAR_PX = 8.0
 LINE_PX = 18.0
-"""Approximate size of a label's character and line at font_screen_scale 1 (px)."""
+"""Height of a label's box at font_screen_scale 1 (px): a line of a 12 px em and padding."""
 MARKER_PX = 5.0
 """Half the size of the keep-out square around every anchor (the point a label names)."""
 RING = ((1, 1), (1, -1), (-1, 1), (-1, -1), (0, 1), (0, -1), (1, 0), (-1, 0))
@@ -48,14 +47,39 @@ anchor's keep-out square by construction, and rounding must not decide whether i
 there."""
 
 
+EM_PX = 12.0
+"""viser draws a screen-sized label with a 12 px em at font_screen_scale 1."""
+PAD_PX = 6.0
+"""Room around the text: viser's padding is a fifth of a line (≈ 3 px), plus a margin."""
+_NARROW = frozenset("iljtfrI.,:;'′|!()[] ")
+_WIDE = frozenset("mwMWω")
+
+
+def _char_em(c: str) -> float:
+    """A character's advance in em, rounded up over the sans-serif fonts viser asks for
+    (Segoe UI, Roboto, Helvetica/Arial and their Linux stand-ins, DejaVu Sans)."""
+    if 0x300 <= ord(c) < 0x370:
+        return 0.0  # a combining mark (ṗ written p + U+0307)
+    if c in _NARROW:
+        return 0.34
+    if c in _WIDE:
+        return 0.9
+    if c.isdigit():
+        return 0.64
+    if "₀" <= c <= "₉":
+        return 0.42
+    if c.isupper():
+        return 0.74
+    if c.isalpha():
+        return 0.62
+    return 1.0  # symbols (✖ ⚠ ✔ —, ·) and anything else: wide
+
+
 def label_size(text: str, scale: float = 1.0) -> tuple[float, float]:
-    """Estimated (width, height) in pixels of a one-line label of ``text`` (viser draws a
-    screen-sized label with a 12 px em at scale 1, plus a padding of a fifth of a line;
-    ``CHAR_PX`` is a little wider than DejaVu Sans' mean advance, the widest of the fonts
-    viser asks for that a Linux browser has). Combining marks (ṗ written p + U+0307) add
-    no width."""
-    chars = sum(1 for c in text if not 0x300 <= ord(c) < 0x370)
-    return (chars * CHAR_PX + 10.0) * scale, LINE_PX * scale
+    """Estimated (width, height) in pixels of a one-line label of ``text`` (the browser
+    test measures the real text and checks the estimate leaves no overlap)."""
+    width = sum(_char_em(c) for c in text) * EM_PX
+    return (width + PAD_PX) * scale, LINE_PX * scale
 
 
 @dataclass(frozen=True)

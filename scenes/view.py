@@ -296,7 +296,7 @@ class View:
             where = vec3(at)
             marker = self._keep(Node(partial(
                 self.scene.add_box, f"{root}_mark{k}", color=MARK,
-                dimensions=(1.1 * r_pt,) * 3, wxyz=DIAMOND, cast_shadow=False,
+                dimensions=(1.6 * r_pt,) * 3, wxyz=DIAMOND, cast_shadow=False,
                 receive_shadow=False), assign=fastprops.assign))
             marker.show(position=where)
             label = self._label(f"{root}_mark_label{k}", text, scale=0.95)
@@ -351,7 +351,7 @@ class View:
         self.axis_velocity_label = self._label(f"{root}_axis_velocity_label", "pω",
                                                scale=0.85)
         # Leader lines from labels set apart from what they name (one node for all).
-        self.leaders = self._lines(f"{root}_leaders", LEADER, 0.0015 * t * L)
+        self.leaders = self._lines(f"{root}_leaders", LEADER, 0.003 * t * L)
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
         self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
