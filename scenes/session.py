@@ -302,6 +302,8 @@ class Session:
         it is not free, and most never open it)."""
         self._sweep_for: tuple[Any, ...] | None = None
         self._sweep: FrameSweep | None = None
+        self._sweep_reason = ""
+        """Why the data have no sweep (kept with the cached sweep: every render says it)."""
         self._snap_undo: tuple[State, list[Moved]] | None = None
         """The data before the last snap and how far it moved each vector (until the data
         change again)."""
@@ -876,21 +878,21 @@ class Session:
             return
         axis = np.array(AXES[self._sweep_axis])
         key = (state, self._sweep_axis)
-        reason = ""
         if self._sweep_for != key:
-            self._sweep_for, self._sweep = key, None
+            self._sweep_for, self._sweep, self._sweep_reason = key, None, ""
             if state.n != 3:
-                reason = (f"The trace form takes exactly three points; these data have "
-                          f"{state.n}.")
+                self._sweep_reason = (f"The trace form takes exactly three points; these data "
+                                      f"have {state.n}.")
             else:
                 try:
                     self._sweep = frame_sweep(state.points(), state.array("velocities"), axis,
                                               np.radians(GRID_DEGREES))
                 except KinematicsError as exc:
-                    reason = f"No sweep: {exc}."
+                    self._sweep_reason = f"No sweep: {exc}."
         sweep = self._sweep
         if sweep is None:
-            self.sweep_panel.show(None, self._sweep_degrees, reason or "No sweep for these data.")
+            self.sweep_panel.show(None, self._sweep_degrees,
+                                  self._sweep_reason or "No sweep for these data.")
             self.turned_frame.hide()
             return
         radians = math.radians(self._sweep_degrees)

@@ -76,9 +76,10 @@ def test_away_from_the_singular_angles_both_forms_agree(server: viser.ViserServe
 
 def test_collinear_points_say_why_there_is_no_sweep(server: viser.ViserServer) -> None:
     with make_session(server, "demo-8.3-collinear") as s:
-        _set(s, degrees=5.0)
-        status = s.sweep_panel.status.content
-        assert "No sweep" in status and "collinear" in status
+        for degrees in (5.0, 6.0):  # the reason stays with the cached (absent) sweep
+            _set(s, degrees=degrees)
+            status = s.sweep_panel.status.content
+            assert "No sweep" in status and "collinear" in status
         assert s.turned_frame._handle is None
 
 
