@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from scenes import exact_jobs
     from scenes.session import Session, shutdown_workers
-    from scenes.state import exact_key, state_from_preset
+    from scenes.state import derivation_key, exact_key, state_from_preset, typeset_key
 
     css = STYLE.read_text(encoding="utf-8") if STYLE.is_file() else ""
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
@@ -183,7 +183,11 @@ def main(argv: list[str] | None = None) -> int:
     server.gui.set_panel_label("Chapter 8 — rigid-body kinematics")
     # Exact forms run in worker processes, started in the background; every preset's are
     # computed ahead at low priority, so a tab opening on one gets them in its first render.
+    # Then the exercises' answers typeset (sent to a tab only for the parts it earned) and
+    # every preset's exact derivation ("Show the steps"): ~2 CPU s in all.
     exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in presets.values())
+    exact_jobs.prefetch(typeset_key(p) for p in presets.values())
+    exact_jobs.prefetch(derivation_key(state_from_preset(p)) for p in presets.values())
 
     sessions: dict[int, Session] = {}
     departed: set[int] = set()

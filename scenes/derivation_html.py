@@ -79,13 +79,17 @@ def step_html(step: Step) -> str:
             f'data-status="{esc(step.status.value)}">' + "".join(parts) + "</section>")
 
 
-def derivation_html(d: Derivation, steps: Collection[str] | None = None) -> str:
-    """The whole derivation (or only the ``steps`` named, in the derivation's order)."""
+def derivation_html(d: Derivation, steps: Collection[str] | None = None,
+                    pending: bool = False) -> str:
+    """The whole derivation (or only the ``steps`` named, in the derivation's order);
+    ``pending``: the exact one is being computed (the decimals are shown meanwhile)."""
     shown = [s for s in d.steps if steps is None or s.key in steps]
     kind = "exact" if d.exact else "decimals"
     head = f'<p class="k8-derivation-kind">{kind}'
     if d.fallback:
         head += f" — {esc(d.fallback)}"
+    elif pending and not d.exact:
+        head += " — the exact form is being computed…"
     head += "</p>"
     return (f'<div class="k8-derivation" data-exact="{str(d.exact).lower()}">{head}'
             + "".join(step_html(s) for s in shown) + "</div>")

@@ -3,7 +3,11 @@
 The serving process never runs sympy for a student: a session asks :func:`request` for the
 exact forms of its data's key (:func:`scenes.state.exact_key`) and gets them at once from the
 cache, or later through its ``deliver`` callback, as strings laid out by a worker
-(:mod:`scenes.exact_worker`). One :class:`ExactPool` serves every session of the process:
+(:mod:`scenes.exact_worker`). Three kinds of job share the pool, told apart by their key's
+first entry: the exact forms of the results (:data:`~scenes.state.ExactKey`), the exact
+derivation step by step (:func:`scenes.state.derivation_key`, for "Show the steps"), and an
+exercise's answers, worked solutions and given data typeset (:func:`scenes.state.
+typeset_key`). One :class:`ExactPool` serves every session of the process:
 
 * **cached** by key (least recently used dropped first), so thirty students opening the same
   preset cost one computation, and every preset is computed once at start
@@ -49,7 +53,7 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
-from scenes.state import ExactForms, ExactKey
+from scenes.state import ExactResult, failed_result
 
 __all__ = ["BACKGROUND", "STUDENT", "TIME_LIMIT", "WALL_FACTOR", "ExactPool", "cancel",
            "default_pool", "default_workers", "prefetch", "request", "shutdown"]
@@ -73,7 +77,10 @@ WORK = "scenes.exact_worker:compute_forms"
 NICE = 10
 """Workers' CPU priority below the server's (the server's latency matters more)."""
 
-Deliver = Callable[[ExactForms], None]
+JobKey = Hashable
+"""A job's key: :data:`~scenes.state.ExactKey`, :data:`~scenes.state.DerivationKey` or
+:data:`~scenes.state.TypesetKey` (its first entry says which; the worker dispatches on it)."""
+Deliver = Callable[[Any], None]
 
 
 def default_workers() -> int:
@@ -103,7 +110,10 @@ def _worker_main(conn: Connection, work: str, budget: float | None, nice: int) -
     fn = getattr(module, name)
     if budget is None:
         budget = getattr(module, "STEP_BUDGET", None)
-    conn.send(("ready", None, None))
+    try:
+        conn.send(("ready", None, None))
+    except (BrokenPipeError, OSError):
+        return  # the pool shut down while this worker was starting
     while True:
         try:
             message = conn.recv()
@@ -116,7 +126,7 @@ def _worker_main(conn: Connection, work: str, budget: float | None, nice: int) -
             result = fn(key, budget, lambda forms, r=run: conn.send(("partial", r, forms)))
         except Exception:  # noqa: BLE001 - never let one key kill the worker
             logging.getLogger(__name__).exception("exact job failed: %r", key)
-            result = ExactForms(key)
+            result = failed_result(key)
         try:
             conn.send(("done", run, result))
         except (BrokenPipeError, OSError):
@@ -139,7 +149,7 @@ def _project_on_pythonpath() -> None:
 
 @dataclass(eq=False)
 class _Job:
-    key: ExactKey
+    key: JobKey
     priority: int
     seq: int
     subscribers: dict[Hashable, Deliver] = field(default_factory=dict)
@@ -181,14 +191,14 @@ class ExactPool:
             _project_on_pythonpath()
             self._ctx.set_forkserver_preload([work.partition(":")[0]])
         self._lock = threading.Lock()
-        self._cache: OrderedDict[ExactKey, ExactForms] = OrderedDict()
-        self._jobs: dict[ExactKey, _Job] = {}
+        self._cache: OrderedDict[JobKey, ExactResult] = OrderedDict()
+        self._jobs: dict[JobKey, _Job] = {}
         self._queue: list[_Job] = []
-        self._owners: dict[Hashable, ExactKey] = {}
+        self._owners: dict[Hashable, JobKey] = {}
         self._workers: list[_Worker] = []
         self._seq = itertools.count()
         self._wake_r, self._wake_w = self._ctx.Pipe(duplex=False)
-        self._deliveries: queue.SimpleQueue[tuple[Deliver, ExactForms] | None] = \
+        self._deliveries: queue.SimpleQueue[tuple[Deliver, ExactResult] | None] = \
             queue.SimpleQueue()
         self._started = False
         self._stopping = False
@@ -249,7 +259,7 @@ class ExactPool:
 
     # ---- requests -------------------------------------------------------------------------
 
-    def lookup(self, key: ExactKey) -> ExactForms | None:
+    def lookup(self, key: JobKey) -> ExactResult | None:
         """The cached exact forms of ``key``, if computed."""
         with self._lock:
             forms = self._cache.get(key)
@@ -257,8 +267,8 @@ class ExactPool:
                 self._cache.move_to_end(key)
             return forms
 
-    def request(self, key: ExactKey, deliver: Deliver, *, owner: Hashable | None = None,
-                priority: int = STUDENT) -> ExactForms | None:
+    def request(self, key: JobKey, deliver: Deliver, *, owner: Hashable | None = None,
+                priority: int = STUDENT) -> ExactResult | None:
         """The exact forms of ``key``: returned at once when cached (``deliver`` is then
         not called), else None and ``deliver(forms)`` is called later on the pool's delivery
         thread — with ω and ω̇ first (``forms.complete`` False), then the rest. ``owner``'s
@@ -296,7 +306,7 @@ class ExactPool:
             self._unsubscribe(owner)
         self._wake()
 
-    def prefetch(self, keys: Iterable[ExactKey | None]) -> None:
+    def prefetch(self, keys: Iterable[JobKey | None]) -> None:
         """Compute ``keys`` in the background (presets at start): only on free workers,
         giving way to every student's job."""
         with self._lock:
@@ -392,7 +402,7 @@ class ExactPool:
                     job = worker.job
                 log.warning("an exact-result worker died%s",
                             f" on {job.key!r}" if job is not None else "")
-                self._replace(worker, ExactForms(job.key) if job is not None else None)
+                self._replace(worker, failed_result(job.key) if job is not None else None)
             return
         with self._lock:
             job = worker.job
@@ -406,7 +416,7 @@ class ExactPool:
         for deliver in subscribers:
             self._deliveries.put((deliver, forms))
 
-    def _finish(self, job: _Job, forms: ExactForms) -> None:
+    def _finish(self, job: _Job, forms: ExactResult) -> None:
         """(lock held) Cache ``forms`` and forget the job and its owners."""
         self._cache[job.key] = forms
         self._cache.move_to_end(job.key)
@@ -484,9 +494,9 @@ class ExactPool:
             log.warning("exact job over %.1f s, abandoned: %r", self.time_limit, job.key)
             with self._lock:
                 self.stats["timed_out"] += 1
-            self._replace(worker, ExactForms(job.key, timed_out=True))
+            self._replace(worker, failed_result(job.key, timed_out=True))
 
-    def _replace(self, worker: _Worker, outcome: ExactForms | None) -> None:
+    def _replace(self, worker: _Worker, outcome: ExactResult | None) -> None:
         """Kill ``worker`` and start another; its job (if any) ends with ``outcome`` (None:
         the job was already taken off it)."""
         with self._lock:
@@ -567,7 +577,7 @@ def default_pool() -> ExactPool:
         return _DEFAULT
 
 
-def request(key: ExactKey, deliver: Deliver, *, owner: Hashable) -> ExactForms | None:
+def request(key: JobKey, deliver: Deliver, *, owner: Hashable) -> ExactResult | None:
     """:meth:`ExactPool.request` on the process's pool."""
     return default_pool().request(key, deliver, owner=owner)
 
@@ -577,7 +587,7 @@ def cancel(owner: Hashable) -> None:
     default_pool().cancel(owner)
 
 
-def prefetch(keys: Iterable[ExactKey | None]) -> None:
+def prefetch(keys: Iterable[JobKey | None]) -> None:
     """:meth:`ExactPool.prefetch` on the process's pool (starting it)."""
     default_pool().prefetch(keys)
 

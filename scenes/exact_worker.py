@@ -13,6 +13,13 @@ single-threaded process of its own, so the signal really interrupts sympy, unlik
 between steps of :mod:`kinematics.symbolic`; CPU time, not wall time, so that a loaded machine
 shows the same forms): a quantity over budget keeps its decimals and the others still come.
 ω and ω̇ are sent first (``partial``); the screw axis follows.
+
+Two more kinds of key come the same way (:func:`compute_forms` dispatches on the key's first
+entry): ``("derivation", exact key)`` — the chapter's derivation step by step, exact
+(:func:`kinematics.derivation.derive`, its matrices laid out as MathML here), for "Show the
+steps" — and ``("typeset", preset id, file)`` — an exercise's answers, worked solutions and
+given data typeset (:func:`typeset_preset`), which the serving process keeps and sends a
+browser only for the parts it has earned.
 """
 
 from __future__ import annotations
@@ -30,12 +37,25 @@ from typing import Any, TypeVar
 import sympy
 
 from kinematics import symbolic
+from kinematics.derivation import derive
 from kinematics.display import exact_text, mathml, mathml_vector, vector_text
-from kinematics.errors import ExpressionError
+from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.expressions import parse_expression
-from scenes.state import ExactForms, ExactKey, ExactValue
+from scenes.presets import PresetError, load_preset
+from scenes.solve_html import answer_html, given_rows, solution_html
+from scenes.state import (
+    DerivationKey,
+    ExactDerivation,
+    ExactForms,
+    ExactKey,
+    ExactResult,
+    ExactValue,
+    PresetTypeset,
+    TypesetKey,
+)
 
-__all__ = ["STEP_BUDGET", "compute_forms", "scalar_value", "vector_value"]
+__all__ = ["STEP_BUDGET", "compute_derivation", "compute_forms", "exact_forms",
+           "scalar_value", "typeset_preset", "vector_value"]
 
 log = logging.getLogger(__name__)
 
@@ -140,8 +160,68 @@ def _inputs(key: ExactKey) -> dict[str, list[list[sympy.Expr]]]:
                    for i, row in enumerate(rows)] for kind, rows in key[1]}
 
 
-def compute_forms(key: ExactKey, budget: float | None = None,
-                  partial: Callable[[ExactForms], None] | None = None) -> ExactForms:
+def compute_derivation(key: DerivationKey, budget: float | None = None) -> ExactDerivation:
+    """The exact derivation of the inputs ``key[1]``, its quantities laid out (MathML, text,
+    floats: plain strings and numbers, nothing of sympy crosses the pipe). Within
+    :data:`COMPUTE_FACTOR` budgets of CPU (every preset's takes under 0.4 s); over it, or on
+    data the exact path refuses, an empty result: the decimals stay on screen."""
+    clock = math.inf  # the CPU budget bounds it (see compute_forms)
+    try:
+        data = _inputs(key[1])
+        p = data["points"]
+        if key[1][0] == "wrench":
+            d = _within(_computing(budget), functools.partial(
+                derive, p, data["moments"], kind="wrench", budget=clock))
+        else:
+            d = _within(_computing(budget), functools.partial(
+                derive, p, data["velocities"], data.get("accelerations"), budget=clock))
+        if d is None:
+            return ExactDerivation(key, timed_out=True)
+        return ExactDerivation(key, d)
+    except (ExpressionError, KinematicsError):
+        log.exception("exact derivation refused: %r", key)
+        return ExactDerivation(key)
+    except Exception:  # noqa: BLE001 - sympy may raise anything; the decimals remain
+        log.exception("exact derivation failed for %r", key)
+        return ExactDerivation(key)
+
+
+def _typeset(key: TypesetKey) -> PresetTypeset:
+    preset = load_preset(key[2])
+    if preset.id != key[1]:
+        raise PresetError(f"{key[2]} holds {preset.id}, not {key[1]}")
+    rows = given_rows(preset)
+    return PresetTypeset(
+        key, {part.label: answer_html(part) + solution_html(part) for part in preset.parts},
+        {k: v for k, v in rows.items() if k[0] != "fixed_point"},
+        rows.get(("fixed_point", 0)))
+
+
+def typeset_preset(key: TypesetKey, budget: float | None = None) -> PresetTypeset:
+    """Preset ``key[1]`` (read again from its file ``key[2]``): every part's answer and
+    worked solution as HTML (exact forms in sympy's MathML) and every exact datum as a row
+    vector. An empty result (decimals in the panel) when it fails or runs out of budget."""
+    try:
+        out = _within(_computing(budget), _typeset, key)
+        return PresetTypeset(key, timed_out=True) if out is None else out
+    except Exception:  # noqa: BLE001 - a bad file or an odd expression: decimals remain
+        log.exception("typesetting preset failed: %r", key)
+        return PresetTypeset(key)
+
+
+def compute_forms(key: ExactKey | DerivationKey | TypesetKey, budget: float | None = None,
+                  partial: Callable[[ExactForms], None] | None = None) -> ExactResult:
+    """The job of ``key``: a derivation (:func:`compute_derivation`), a preset's typeset
+    answers (:func:`typeset_preset`), else the exact results (:func:`exact_forms`)."""
+    if key[0] == "derivation":
+        return compute_derivation(key, budget)  # type: ignore[arg-type]
+    if key[0] == "typeset":
+        return typeset_preset(key, budget)  # type: ignore[arg-type]
+    return exact_forms(key, budget, partial)  # type: ignore[arg-type]
+
+
+def exact_forms(key: ExactKey, budget: float | None = None,
+                partial: Callable[[ExactForms], None] | None = None) -> ExactForms:
     """Exact ω, ω̇ and screw axis (or the wrench) of the inputs ``key``, laid out.
 
     ``budget``: CPU seconds per step (see :data:`STEP_BUDGET`; None: no limit, as in the

@@ -4,7 +4,9 @@ GUI handles only: what each part shows comes from :mod:`scenes.solve` (an
 :class:`~scenes.solve.Attempt`, graded by the session on the server), what the student does
 goes out through :class:`ExerciseCallbacks`. The answer and the worked solution of a part are
 written into the page only once the part is earned (answered, revealed, or Explore); before
-that its element is empty. Every element's HTML is sent only when it changes.
+that its element is empty. Their exact forms come typeset from a worker process (the
+session's ``answers``); until they arrive the panel writes the decimals (no sympy here).
+Every element's HTML is sent only when it changes.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ class _PartWidgets:
     solution: viser.GuiHtmlHandle
     sent: dict[str, str]
     earned_html: str | None = None
+    """The earned part's answer as last written (decimals until the typeset one comes)."""
 
 
 def _question_html(part: Part) -> str:
@@ -168,16 +171,21 @@ class ExercisePanel:
 
     # ---- per update ----------------------------------------------------------------------
 
-    def update(self, progress: Mapping[str, PartProgress], earned: Collection[str]) -> None:
+    def update(self, progress: Mapping[str, PartProgress], earned: Collection[str],
+               answers: Mapping[str, str] | None = None) -> None:
         """Show the attempt (:class:`scenes.solve.Attempt`'s progress and earned parts):
-        verdicts, attempts, and the earned parts' answers and solutions (only what changed
+        verdicts, attempts, and the earned parts' answers and solutions — ``answers[label]``
+        as a worker typeset them, else (not arrived yet) the decimals — (only what changed
         is sent)."""
         for label, w in self._parts.items():
             pp = progress[label]
             self._set(w, "feedback", feedback_html(w.part, pp))
             if label in earned:
-                if w.earned_html is None:  # typeset once per build, not on every drag
-                    w.earned_html = answer_html(w.part) + solution_html(w.part)
+                typeset = None if answers is None else answers.get(label)
+                if typeset is not None:
+                    w.earned_html = typeset
+                elif w.earned_html is None:  # laid out once per build, not on every drag
+                    w.earned_html = answer_html(w.part, exact=False) + solution_html(w.part)
                 self._set(w, "solution", w.earned_html)
             else:
                 self._set(w, "solution", "")

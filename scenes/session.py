@@ -53,19 +53,24 @@ from scenes.exercise_panel import ExerciseCallbacks
 from scenes.panel import Panel, PanelCallbacks
 from scenes.solve import Attempt, given_html, opens_in_solve
 from scenes.state import (
+    DerivationKey,
+    ExactDerivation,
     ExactForms,
     ExactKey,
     FieldKey,
     Frame,
+    PresetTypeset,
     Results,
     State,
     VectorEntry,
     compute,
+    derivation_key,
     derivation_of,
     exact_key,
     format_vector,
     read_entry,
     state_from_preset,
+    typeset_key,
 )
 from scenes.view import View
 
@@ -170,6 +175,13 @@ class _Derivation:
     shown: bool
 
 
+@dataclass(frozen=True)
+class _Delivered:
+    """A worker's exact derivation or typeset answers (shown only if still the data's)."""
+
+    result: ExactDerivation | PresetTypeset
+
+
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
@@ -198,6 +210,13 @@ class Session:
         self.show_derivation = False
         self._derivation_for: Any = None
         self._derivation_html = ""
+        self._derivation_key: DerivationKey | None = None
+        """The exact derivation asked of the pool (None: none asked, the data inexact)."""
+        self.exact_derivation: ExactDerivation | None = None
+        """The pool's exact derivation of ``_derivation_key`` (None: not arrived yet)."""
+        self.typeset: PresetTypeset | None = None
+        """The preset's answers and given data typeset by the pool (None: not arrived yet;
+        the panel writes decimals meanwhile)."""
         self.timing = Timing()
         self.renders = 0
         self._body: Body | None = None
@@ -305,6 +324,17 @@ class Session:
             self.errors.clear()
             self._body = None
         exact_jobs.cancel(self)
+        exact_jobs.cancel(self._derivation_owner)
+        exact_jobs.cancel(self._typeset_owner)
+
+    @property
+    def _derivation_owner(self) -> tuple[Session, str]:
+        """This session's owner of derivation jobs (one request at a time: latest wins)."""
+        return (self, "derivation")
+
+    @property
+    def _typeset_owner(self) -> tuple[Session, str]:
+        return (self, "typeset")
 
     def _put(self, key: tuple[Any, ...], item: _Input, *, drop_pending: bool = False) -> None:
         with self._pending_lock:
@@ -377,6 +407,8 @@ class Session:
             elif isinstance(item, _Derivation):
                 self.show_derivation = item.shown
                 render = True
+            elif isinstance(item, _Delivered):
+                render |= self._delivered(item.result)
             elif self.solving and isinstance(item, _Pose | _Text):
                 pass  # Solve mode: the data are fixed
             elif isinstance(item, _Pose):
@@ -488,6 +520,9 @@ class Session:
                 attempt.to_explore()
         self.attempt = attempt
         self._derivation_for = None
+        self._derivation_key = None  # asked again (from the cache) by the next render
+        self.exact_derivation = None
+        self._request_typeset(preset)
         try:
             self._body = shared_body(preset.body) if preset.body is not None else None
         except ValueError:
@@ -557,14 +592,76 @@ class Session:
                 return ('<p class="k8-help">Answer or reveal a part to see the steps that '
                         "explain it.</p>")
         steps = None if solve is None else solve.steps
+        key = derivation_key(frame.state)
+        if key != self._derivation_key:
+            self._request_derivation(key)
+        exact = self.exact_derivation
+        if exact is None or exact.key != key or exact.derivation is None:
+            exact = None
+        pending = exact is None and key is not None and self.exact_derivation is None
         last = self._derivation_for
-        if last is None or last[0] is not frame.state or last[1] != steps:
-            d = derivation_of(frame.state)
+        if (last is None or last[0] is not frame.state or last[1] != steps
+                or last[2] is not exact or last[3] != pending):
+            d = derivation_of(frame.state) if exact is None else exact.derivation
             self._derivation_html = (
-                derivation_html(d, None if solve is None else solve.steps) if d is not None
+                derivation_html(d, steps, pending=pending) if d is not None
                 else f'<p class="k8-help">No derivation: {frame.results.error or "?"}</p>')
-            self._derivation_for = (frame.state, steps)  # states are never changed in place
+            # states are never changed in place
+            self._derivation_for = (frame.state, steps, exact, pending)
         return self._derivation_html
+
+    def _request_derivation(self, key: DerivationKey | None) -> None:
+        """Ask the pool for the exact derivation of ``key`` (the data's, every input exact;
+        None: a drag made them inexact, nothing is asked and the earlier request is
+        dropped). A cached one is shown by this render; else the decimals are, and the
+        pool's delivery comes back as one more input."""
+        self._derivation_key = key
+        self.exact_derivation = None
+        owner = self._derivation_owner
+        if key is None:
+            exact_jobs.cancel(owner)
+            return
+
+        def deliver(result: ExactDerivation) -> None:  # the pool's delivery thread
+            if not self.closed:
+                self._put(("derivation_result",), _Delivered(result))
+
+        result = exact_jobs.request(key, deliver, owner=owner)
+        assert result is None or isinstance(result, ExactDerivation)
+        self.exact_derivation = result
+
+    def _request_typeset(self, preset: Preset) -> None:
+        """Ask the pool for ``preset``'s answers and given data typeset (computed at start
+        for every exercise: normally in the cache)."""
+        key = typeset_key(preset)
+        if self.typeset is not None and self.typeset.key == key:
+            return
+        self.typeset = None
+        if key is None:
+            exact_jobs.cancel(self._typeset_owner)
+            return
+
+        def deliver(result: PresetTypeset) -> None:
+            if not self.closed:
+                self._put(("typeset_result", result.key), _Delivered(result))
+
+        result = exact_jobs.request(key, deliver, owner=self._typeset_owner)
+        assert result is None or isinstance(result, PresetTypeset)
+        self.typeset = result
+
+    def _delivered(self, result: ExactDerivation | PresetTypeset) -> bool:
+        """A worker's derivation or typeset answers: kept if still the data's (a result for
+        data since changed is dropped); True if the panel must show it."""
+        assert self.state is not None
+        if isinstance(result, ExactDerivation):
+            if result.key != self._derivation_key:
+                return False
+            self.exact_derivation = result
+            return self.show_derivation
+        if result.key != typeset_key(self.presets[self.state.preset_id]):
+            return False
+        self.typeset = result
+        return True
 
     def _render(self) -> None:
         frame = self.frame()
@@ -572,9 +669,12 @@ class Session:
             self.view.update(frame)
             self.panel.update(frame)
             if self.attempt is not None:
-                self.panel.exercise.update(self.attempt.progress, self.attempt.earned())
+                self.panel.exercise.update(
+                    self.attempt.progress, self.attempt.earned(),
+                    None if self.typeset is None else self.typeset.answers)
             self.panel.show_given(
-                given_html(self.attempt.preset, frame.solve.given)
+                given_html(self.attempt.preset, frame.solve.given,
+                           None if self.typeset is None else self.typeset.given)
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
         self.client.flush()
@@ -608,6 +708,7 @@ class Session:
                 self._put(("exact",), _Exact(generation, forms))
 
         forms = exact_jobs.request(key, deliver, owner=self)
+        assert forms is None or isinstance(forms, ExactForms)
         self.exact, self.exact_pending = forms, forms is None
 
     # ---- for tests and benchmarks -------------------------------------------------------

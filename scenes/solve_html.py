@@ -2,7 +2,11 @@
 of its last answer, its answer and worked solution (written only for earned parts: the panel
 asks for them only then), and the data the question gives.
 
-Everything that comes from the preset file is escaped; math is typeset as MathML.
+Everything that comes from the preset file is escaped; math is typeset as MathML. The exact
+forms (:func:`answer_html` with ``exact=True``, :func:`row_vector`) are sympy's: a worker
+process of :mod:`scenes.exact_jobs` lays them out (:func:`scenes.exact_worker.typeset_preset`),
+the serving process only pastes them in (``exact_rows`` of :func:`given_html`) or, until they
+arrive, writes the decimals (``exact=False``: no sympy).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from scenes.presets import Part, Preset
 from scenes.results_html import _math, esc, field_label, float_vector, number
 
 __all__ = ["UNANSWERED", "PartProgress", "answer_html", "answer_text", "decimals",
-           "feedback_html", "given_html", "hint_of", "row_vector", "solution_html"]
+           "feedback_html", "given_html", "given_rows", "hint_of", "row_vector", "solution_html"]
 
 INPUT_HINTS = {  # no numbers: an example could be some part's answer
     "vector": "x, y, z — exact forms work: a/b, sqrt(n)/m",
@@ -123,8 +127,9 @@ def _vector_math(exact: Any, value: Any) -> str:
     return shown
 
 
-def answer_html(part: Part) -> str:
-    """The expected answer (typeset, with decimals, and as typed): for earned parts only."""
+def answer_html(part: Part, exact: bool = True) -> str:
+    """The expected answer (typeset, with decimals, and as typed): for earned parts only.
+    ``exact`` False: the decimals only, without sympy (until a worker's layout arrives)."""
     text = answer_text(part)
     if text is None:
         return ""
@@ -133,20 +138,20 @@ def answer_html(part: Part) -> str:
     elif part.answer == "choice":
         math = f"<b>({esc(text)})</b>"
     elif part.input_kind == "vector":
-        math = _vector_math(part.expected_exact, part.expected_value)
+        math = _vector_math(part.expected_exact if exact else None, part.expected_value)
     elif part.input_kind == "number":
-        if part.expected_exact is not None:
+        if exact and part.expected_exact is not None:
             math = (exact_scalar(part.expected_exact) + " ≈ "
                     + number(float(part.expected_value)))
         else:
             math = number(float(part.expected_value))
     elif part.answer == "min_speed_set":
         values = np.atleast_2d(part.expected_value)
-        exact = part.expected_exact
-        math = " to ".join(_vector_math(None if exact is None else exact[k], row)
+        forms = part.expected_exact if exact else None
+        math = " to ".join(_vector_math(None if forms is None else forms[k], row)
                            for k, row in enumerate(values))
     else:  # line
-        ev, ex = part.expected_value, part.expected_exact or {}
+        ev, ex = part.expected_value, (part.expected_exact if exact else None) or {}
         math = (f"through {_vector_math(ex.get('point'), ev['point'])}, along "
                 f"{_vector_math(ex.get('direction'), ev['direction'])}")
     return (f'<div class="k8-answer"><b>Answer:</b> {math} <span class="typed">(typed: '
@@ -161,24 +166,39 @@ def solution_html(part: Part) -> str:
             f"{typeset(part.explanation.strip())}</div>")
 
 
-def given_html(preset: Preset, given: Mapping[str, Sequence[bool]]) -> str:
-    """The data the question gives (and the earned parts revealed), exact where written."""
+def given_rows(preset: Preset) -> dict[tuple[str, int], str]:
+    """Every exact datum of ``preset`` as a row vector in MathML, by (kind, point index), and
+    the fixed point under ("fixed_point", 0) (sympy: a worker process's job)."""
+    out: dict[tuple[str, int], str] = {}
+    for kind in ("points", "velocities", "accelerations", "moments"):
+        exact = getattr(preset, f"{kind}_exact")
+        if exact is not None:
+            for i, row in enumerate(exact):
+                out[kind, i] = row_vector(row)
+    if preset.fixed_point_exact is not None:
+        out["fixed_point", 0] = row_vector(preset.fixed_point_exact)
+    return out
+
+
+def given_html(preset: Preset, given: Mapping[str, Sequence[bool]],
+               exact_rows: Mapping[tuple[str, int], str] | None = None) -> str:
+    """The data the question gives (and the earned parts revealed): ``exact_rows`` (from
+    :func:`given_rows`, laid out by a worker) where there are, else the decimals."""
+    exact_rows = exact_rows or {}
     rows = []
     for kind in ("points", "velocities", "accelerations", "moments"):
         values = getattr(preset, kind)
         if values is None or kind not in given:
             continue
-        exact = getattr(preset, f"{kind}_exact")
         for i, label in enumerate(preset.labels):
             if not given[kind][i]:
                 rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td "
                             f'class="asked">? — asked for</td></tr>')
                 continue
-            shown = row_vector(exact[i]) if exact is not None else float_vector(values[i])
+            shown = exact_rows.get((kind, i)) or float_vector(values[i])
             rows.append(f"<tr><th>{esc(field_label(kind, label))}</th><td>{shown}</td></tr>")
     if preset.fixed_point is not None:
-        shown = (row_vector(preset.fixed_point_exact)
-                 if preset.fixed_point_exact is not None else float_vector(preset.fixed_point))
+        shown = exact_rows.get(("fixed_point", 0)) or float_vector(preset.fixed_point)
         rows.append(f"<tr><th>fixed point</th><td>{shown}</td></tr>")
     return (f'<div class="k8-given"><b>Given</b><table>{"".join(rows)}</table>'
             f'<p class="k8-help">Solve mode: the data are fixed; answer each part below.'

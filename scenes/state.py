@@ -12,7 +12,7 @@ the text of its field and the canonical text of its exact form), :class:`Results
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -30,7 +30,9 @@ if TYPE_CHECKING:
 
 __all__ = ["KINDS", "ExactForms", "ExactKey", "ExactValue", "FieldKey", "Frame", "Results",
            "SolveView", "State", "VectorEntry", "compute", "derivation_of", "exact_key",
-           "format_vector", "read_entry", "state_from_preset"]
+           "DerivationKey", "ExactDerivation", "ExactResult", "PresetTypeset", "TypesetKey",
+           "derivation_key", "failed_result", "format_vector", "read_entry",
+           "state_from_preset", "typeset_key"]
 
 KINDS = ("points", "velocities", "accelerations", "moments")
 """The vector fields a preset may carry, one vector per point."""
@@ -298,6 +300,67 @@ def exact_key(state: State) -> ExactKey | None:
             return None
         parts.append((kind, tuple(rows)))
     return ("wrench" if state.wrench else "motion", tuple(parts))
+
+
+DerivationKey = tuple[str, ExactKey]
+"""The exact derivation of a state's data: ``("derivation", exact_key(state))``."""
+
+
+def derivation_key(state: State) -> DerivationKey | None:
+    """The key of the exact derivation of ``state`` (None when an input is inexact: a drag
+    made it so, and only the decimals are shown)."""
+    key = exact_key(state)
+    return None if key is None else ("derivation", key)
+
+
+@dataclass(frozen=True)
+class ExactDerivation:
+    """The exact derivation of ``key``'s data, computed and laid out (MathML, text) by a
+    worker process: :class:`~kinematics.derivation.Derivation` holds strings and floats
+    only. ``derivation`` None: none (refused data, over the time limit): the decimals stay."""
+
+    key: DerivationKey
+    derivation: Derivation | None = None
+    timed_out: bool = False
+    complete: bool = True
+
+
+TypesetKey = tuple[str, str, str]
+"""An exercise preset's earned answers typeset: ``("typeset", preset id, preset file)``."""
+
+
+def typeset_key(preset: Preset) -> TypesetKey | None:
+    """The key of ``preset``'s typeset answers (None: it has no parts)."""
+    return ("typeset", preset.id, str(preset.path)) if preset.parts else None
+
+
+@dataclass(frozen=True)
+class PresetTypeset:
+    """An exercise preset's exact forms laid out by a worker process (sympy's MathML), kept
+    by the serving process and sent to a browser only for what it has earned."""
+
+    key: TypesetKey
+    answers: Mapping[str, str] = field(default_factory=dict)
+    """Part label → the answer and the worked solution as HTML (for earned parts only)."""
+    given: Mapping[FieldKey, str] = field(default_factory=dict)
+    """(kind, point index) → the datum as an exact row vector (MathML)."""
+    fixed_point: str | None = None
+    timed_out: bool = False
+    complete: bool = True
+
+
+ExactResult = ExactForms | ExactDerivation | PresetTypeset
+"""What a worker of :mod:`scenes.exact_jobs` sends back for a key."""
+
+
+def failed_result(key: Hashable, timed_out: bool = False) -> ExactResult:
+    """The empty result of ``key`` (the job failed or ran out of time): decimals only."""
+    kind = key[0] if isinstance(key, tuple) and key else None
+    if kind == "derivation":
+        return ExactDerivation(key, timed_out=timed_out)  # type: ignore[arg-type]
+    if kind == "typeset":
+        return PresetTypeset(key, timed_out=timed_out)  # type: ignore[arg-type]
+    return ExactForms(key, timed_out=timed_out)  # type: ignore[arg-type]
 
 
 # ----------------------------------------------------------------------------- one render

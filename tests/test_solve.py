@@ -10,7 +10,7 @@ from kinematics.answer_keys import Verdict
 from scenes.answer_sheet import grade_answers, sheet_from_data
 from scenes.presets import load_presets
 from scenes.solve import Attempt, opens_in_solve
-from scenes.solve_html import answer_html, feedback_html, given_html, solution_html
+from scenes.solve_html import answer_html, feedback_html, given_html, given_rows, solution_html
 
 PRESETS = load_presets()
 EX = PRESETS["exercise-8.1"]
@@ -87,6 +87,9 @@ def test_answer_and_solution_html() -> None:
     d = answer_html(EX.part("d"))
     assert 'aria-label="(−2√2/3, 0, −2√3/3)"' in d and "−0.9428" in d
     assert "<code>-2*sqrt(2)/3, 0, -2*sqrt(3)/3</code>" in d
+    plain = answer_html(EX.part("d"), exact=False)  # no sympy: decimals and the typed form
+    assert "−0.9428" in plain and "√" not in plain.replace("<code>", "")
+    assert "<code>-2*sqrt(2)/3, 0, -2*sqrt(3)/3</code>" in plain
     assert "Worked solution" in solution_html(EX.part("d"))
     assert answer_html(EX.part("b")) == ""  # free text: no answer to show
     assert "yes" in answer_html(PRESETS["exercise-8.2"].part("a")) or "no" in answer_html(
@@ -94,10 +97,14 @@ def test_answer_and_solution_html() -> None:
 
 
 def test_given_html_lists_the_asked_data_as_asked() -> None:
-    html = given_html(EX, EX.given)
+    html = given_html(EX, EX.given, given_rows(EX))
     assert html.count("asked for") == 2
     assert 'aria-label="(0, √3/3, √6/3)"' in html  # ṗ1 exact, as given
     assert "2√3/3" not in html  # ṗ3 = (1, 2√3/3, 0) is asked for
+    assert "1.155" not in html  # nor its decimals
+    # Before a worker's layout arrives: the decimals, the same data asked for.
+    plain = given_html(EX, EX.given)
+    assert plain.count("asked for") == 2 and "<mn>0.5774</mn>" in plain and "√" not in plain
 
 
 def test_download_document_is_what_check_grades() -> None:
