@@ -33,8 +33,8 @@ if TYPE_CHECKING:
     from scenes.presets import Part, Preset
 
 MODE_SOLVE_HTML = (
-    '<div class="k8-mode" data-mode="solve"><b>✎ Solve mode</b> — only what the question gives '
-    "is shown. Answer each part and press Check; Reveal shows a part's worked solution.</div>")
+    '<div class="k8-mode" data-mode="solve"><b>✎ Solve mode</b> — only the given data are '
+    "shown. Answer each part, then Check; Reveal shows its worked solution.</div>")
 MODE_EXPLORE_HTML = (
     '<div class="k8-mode" data-mode="explore"><b>🔍 Explore</b> — everything is shown; drag the '
     "handles or edit the data.</div>")

@@ -174,6 +174,10 @@ class Panel:
         # The exercise's parts after the results (Solve mode shows no results: they follow the
         # given data; in Explore the results stay above the fold at 1280×720).
         self.exercise_folder = gui.add_folder("Exercise")
+        self._exercise_order = self.exercise_folder.order
+        """Its place in Explore; in Solve mode it follows the given data (there are no
+        results), so that the first part's question and answer field are above the fold at
+        1280×720, the display toggles and the legend below them."""
         self.exercise = ExercisePanel(gui, self.exercise_folder, exercise or ExerciseCallbacks(
             check=lambda label, text: None, reveal=lambda label: None,
             explore=lambda: None, solve=lambda: None, download=lambda: None))
@@ -308,6 +312,9 @@ class Panel:
         self.units = Units(preset)
         self.solve_mode = solve
         self.exercise.build(preset, explore=not solve)
+        order = self.given.order + 0.5 if solve else self._exercise_order
+        if self.exercise_folder.order != order:
+            self.exercise_folder.order = order
         for element in (self.reset, self.drag, self.data_folder):
             element.visible = not solve
         header = HEADER_SOLVE_HTML if solve else HEADER_HTML
@@ -322,7 +329,8 @@ class Panel:
         set_value(self.drag, drag_mode)
         self.show_acc.visible = "accelerations" in state.vectors and not solve
         set_value(self.show_acc, show_accelerations)
-        self.about.content = about_html(preset, solutions=not solve)
+        # Solve mode: the questions are the exercise section's, one per part (not twice).
+        self.about.content = about_html(preset, solutions=not solve, questions=not solve)
         self.errors.content = self._errors_html = ""
         self._show_acc_sent = show_accelerations
         for handle in self.fields.values():

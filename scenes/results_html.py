@@ -482,9 +482,10 @@ def results_html(results: Results, units: Units, exact: ExactForms | None = None
     return f'<div class="k8-results">{body}</div>'
 
 
-def about_html(preset: Preset, solutions: bool = True) -> str:
+def about_html(preset: Preset, solutions: bool = True, questions: bool = True) -> str:
     """Title, summary and questions of a preset (all of it escaped: it comes from a file);
-    without ``solutions`` (Solve mode) the worked solutions are left out."""
+    without ``solutions`` (Solve mode) the worked solutions are left out, without
+    ``questions`` the list of questions (Solve mode asks them part by part)."""
     parts = "".join(
         f'<li><b>({esc(p.label)})</b> {esc(p.question)}'
         + (f'<details class="solution"><summary>Worked solution</summary>'
@@ -503,7 +504,8 @@ def about_html(preset: Preset, solutions: bool = True) -> str:
                  f'book)</summary>{esc(preset.reconstructed)}</details>')
     return (f'<div class="k8-about"><h3 class="title">{esc(preset_option(preset))}</h3>'
             f'<p class="summary">{esc(preset.summary.strip())}</p>'
-            f'<ol class="parts">{parts}</ol>{unit_note}{recon}</div>')
+            + (f'<ol class="parts">{parts}</ol>' if questions else "")
+            + f"{unit_note}{recon}</div>")
 
 
 def errors_html(errors: Mapping[FieldKey, ExpressionError], labels: Sequence[str]) -> str:

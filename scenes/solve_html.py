@@ -200,9 +200,7 @@ def given_html(preset: Preset, given: Mapping[str, Sequence[bool]],
     if preset.fixed_point is not None:
         shown = exact_rows.get(("fixed_point", 0)) or float_vector(preset.fixed_point)
         rows.append(f"<tr><th>fixed point</th><td>{shown}</td></tr>")
-    return (f'<div class="k8-given"><b>Given</b><table>{"".join(rows)}</table>'
-            f'<p class="k8-help">Solve mode: the data are fixed; answer each part below.'
-            f"</p></div>")
+    return f'<div class="k8-given"><b>Given</b><table>{"".join(rows)}</table></div>'
 
 
 def decimals(x: float, figures: int) -> str:

@@ -162,12 +162,42 @@ def test_solve_mode_grades_reveals_and_explores(page_at: Any, screenshot_dir: An
     assert page.locator(".k8-given").inner_text().count("asked for") == 2
 
 
+IN_VIEW_JS = """e => {
+    let p = e.parentElement;
+    while (p && !(p.scrollHeight > p.clientHeight
+                  && /auto|scroll/.test(getComputedStyle(p).overflowY))) p = p.parentElement;
+    const r = e.getBoundingClientRect();
+    const c = p ? p.getBoundingClientRect() : {top: 0, bottom: innerHeight};
+    return {top: r.top, bottom: r.bottom, left: r.left, right: r.right,
+            clipTop: Math.max(0, c.top), clipBottom: Math.min(innerHeight, c.bottom),
+            scrolled: p ? p.scrollTop : 0, width: innerWidth, height: innerHeight};
+}"""
+
+
+def in_view_unscrolled(locator: Any) -> dict[str, float]:
+    """Where an element is: its box, the visible part of the panel that scrolls it (clipped
+    to the window), and how far that panel is scrolled."""
+    return dict(locator.evaluate(IN_VIEW_JS))
+
+
 @pytest.mark.parametrize("size", [(1920, 1080), (1280, 720)])
 def test_solve_mode_screenshots(page_at: Any, screenshot_dir: Any,
                                 size: tuple[int, int]) -> None:
     page = page_at(*size)
     dismiss_webgl_notice(page)
     select_preset(page, EX, explore=False)
+    # The first part's question, its answer field and its Check button are in view without
+    # scrolling: inside the window and inside the panel's visible part, the panel unscrolled.
+    question = page.locator('.k8-question[data-part="a"]')
+    question.wait_for()
+    time.sleep(0.5)  # the panel's layout settles (MathML of the given data)
+    for name, element in (("question", question), ("answer field", answer_box(page, "a")),
+                          ("Check button", page.get_by_role("button", name="Check (a)"))):
+        box = in_view_unscrolled(element)
+        assert box["scrolled"] == 0, (name, box)
+        assert box["clipTop"] <= box["top"] < box["bottom"] <= box["clipBottom"], (name, box)
+        assert 0 <= box["left"] < box["right"] <= box["width"], (name, box)
+    page.screenshot(path=str(screenshot_dir / f"solve-8.1-{size[0]}x{size[1]}-start.png"))
     check(page, "a", "1, 0, 1")
     page.wait_for_selector(".verdict.bad")
     dismiss_webgl_notice(page)
