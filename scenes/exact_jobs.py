@@ -97,6 +97,22 @@ def default_workers() -> int:
 # ----------------------------------------------------------------------------- worker side
 
 
+class _PipeClosed(BaseException):
+    """The pool's end of the pipe is gone (the server stopped or was killed) while a job sent
+    its partial result: the worker ends quietly. A BaseException, so that the job's own
+    ``except Exception`` (which logs a failure) lets it through."""
+
+
+def _send_partial(conn: Connection, run: int) -> Callable[[Any], None]:
+    def send(forms: Any) -> None:
+        try:
+            conn.send(("partial", run, forms))
+        except (BrokenPipeError, OSError) as exc:
+            raise _PipeClosed from exc
+
+    return send
+
+
 def _worker_main(conn: Connection, work: str, budget: float | None, nice: int) -> None:
     """A worker process: run ``work`` on each key received, send back the forms (and the
     partial forms it reports on the way), until the pipe closes."""
@@ -123,7 +139,9 @@ def _worker_main(conn: Connection, work: str, budget: float | None, nice: int) -
             return
         run, key = message
         try:
-            result = fn(key, budget, lambda forms, r=run: conn.send(("partial", r, forms)))
+            result = fn(key, budget, _send_partial(conn, run))
+        except _PipeClosed:
+            return
         except Exception:  # noqa: BLE001 - never let one key kill the worker
             logging.getLogger(__name__).exception("exact job failed: %r", key)
             result = failed_result(key)

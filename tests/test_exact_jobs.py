@@ -280,3 +280,19 @@ def test_shutdown_with_queued_jobs_is_quiet() -> None:
                             text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stderr == "" and result.stdout == ""
+
+
+def test_a_worker_whose_server_is_gone_ends_quietly_on_a_partial_result() -> None:
+    """The server killed (signal 9) while its worker sends ω first: the send raises
+    _PipeClosed (a BaseException: the job's ``except Exception`` does not log it as a
+    failed computation), which ends the worker without a traceback."""
+    import multiprocessing
+
+    from scenes.exact_jobs import _PipeClosed, _send_partial
+
+    parent, child = multiprocessing.Pipe()
+    parent.close()
+    with pytest.raises(_PipeClosed):
+        _send_partial(child, 1)(ExactForms(("motion", ())))
+    assert not issubclass(_PipeClosed, Exception)
+    child.close()
