@@ -359,17 +359,20 @@ def _mtable(rows: list[list[str]], marked: frozenset[tuple[int, int]] = frozense
     return _mrow(_mo("["), f"<mtable>{body}</mtable>", _mo("]"))
 
 
+def _cells(values: list[Any], rational: bool) -> tuple[list[str], str]:
+    """The entries' MathML with their common factor taken out, and that factor's prefix
+    ("" when there is none, or when a value is not exact: then decimals)."""
+    split = split_common_factor(values, rational)
+    if split is None:
+        return [_mn_float(float_of(v)) for v in values], ""
+    factor, entries = split
+    return [_m(_tree(e)) for e in entries], _prefix_mathml(factor)
+
+
 def _mathml_grid(values: list[Any], shape: tuple[int, int],
                  marked: frozenset[tuple[int, int]] = frozenset(), rational: bool = False) -> str:
     n_rows, n_cols = shape
-    split = split_common_factor(values, rational)
-    if split is None:
-        cells = [_mn_float(float_of(v)) for v in values]
-        prefix = ""
-    else:
-        factor, entries = split
-        cells = [_m(_tree(e)) for e in entries]
-        prefix = _prefix_mathml(factor)
+    cells, prefix = _cells(values, rational)
     rows = [cells[r * n_cols:(r + 1) * n_cols] for r in range(n_rows)]
     table = _mtable(rows, marked)
     return _mrow(prefix, table) if prefix else table
@@ -386,15 +389,7 @@ def mathml_row_vector(exprs: Iterable[Any], rational: bool = False) -> str:
     """Presentation MathML for a vector written as a row, as :func:`vector_text` writes it
     (common factor in front): ½(−1, √2, 0) — the results panel's one orientation, the same
     as its decimals (a fragment; a rational factor only when ``rational``)."""
-    values = list(exprs)
-    split = split_common_factor(values, rational)
-    if split is None:
-        cells = [_mn_float(float_of(v)) for v in values]
-        prefix = ""
-    else:
-        factor, entries = split
-        cells = [_m(_tree(e)) for e in entries]
-        prefix = _prefix_mathml(factor)
+    cells, prefix = _cells(list(exprs), rational)
     row = _mrow(_mo("("), _mo(",").join(cells), _mo(")"))
     return _mrow(prefix, row) if prefix else row
 

@@ -9,7 +9,7 @@ the patches below do not reach)."""
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,6 +25,7 @@ from scenes.derivation_html import derivation_html
 from scenes.session import _Delivered
 from scenes.state import ExactDerivation, derivation_key
 from tests.test_session import PRESETS, fire_gizmo, make_session
+from tests.test_session import server as server  # noqa: F401 - the module's viser server
 
 WAIT = 60.0
 """Seconds a worker's result may take to arrive (the pool's workers start, at nice 10, on a
@@ -40,13 +41,6 @@ def eventually(condition: Callable[[], bool], timeout: float = WAIT) -> bool:
     return condition()
 
 
-@pytest.fixture(scope="module")
-def server() -> Iterator[viser.ViserServer]:
-    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        yield srv
-    finally:
-        srv.stop()
 
 
 @pytest.fixture
