@@ -246,7 +246,10 @@ def acceleration_floor_batched(n_p: np.ndarray, d_p: np.ndarray, n_a: np.ndarray
     scale zero."""
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         num, denom = _acceleration_floor_terms(n_p, d_p, n_a, d_a, n_v, d_v, k_a, k_w)
-        return np.where(denom > 0, 1.01 * num / denom, 0.0) + 5.0 * EPS
+        floor = np.where(denom > 0, 1.01 * num / denom, 0.0) + 5.0 * EPS
+    # 0·∞ in the terms (coincident points, P = O, with an unbounded scaled error): the data
+    # permit no verdict, which is a floor of 1, not NaN.
+    return np.where(np.isnan(floor), 1.0, floor)
 
 
 def from_scaled(x: Sequence[float], e: int, what: str, where: str) -> np.ndarray:

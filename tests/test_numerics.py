@@ -502,6 +502,17 @@ def test_points_coincident_to_round_off_at_1e122_are_coincident_not_a_zero_divis
     json_text(analysis_to_json(result))
 
 
+def test_coincident_points_with_one_moving_give_an_acceleration_floor_not_nan() -> None:
+    # Found by hypothesis: P = O (all points at the origin), one velocity component, no
+    # accelerations: the floor's terms were 0·∞ = NaN; no verdict is possible: floor 1.
+    from kinematics.acceleration import acceleration_round_off_floor
+
+    v = np.zeros((3, 3))
+    v[2, 2] = 1.0
+    floor = acceleration_round_off_floor(np.zeros((3, 3)), v, np.zeros((3, 3)))
+    assert np.isfinite(floor) and 0.0 <= float(floor) <= 1.0
+
+
 @settings(max_examples=200, deadline=None)
 @given(data=st.data(), n=st.integers(3, 4))
 def test_batched_functions_on_any_finite_input_answer_finitely_or_raise_a_kinematics_error(
