@@ -157,6 +157,8 @@ class View:
         self._gizmo_offset: list[np.ndarray] = []
         self.labels: list[Node] = []
         """Every scene label of the preset (and the world frame's), for the tests."""
+        self._opening: tuple[Scales, np.ndarray, np.ndarray, np.ndarray, Viewport] | None = None
+        """The opening camera's inputs and eye (refitted if the viewport turns out other)."""
         self.scene.set_up_direction("+z")
         # Flat light (one ambient light, no directional lights, no environment map, hence no
         # shadow pass either): a mesh shows one colour whatever its orientation, the colour
@@ -413,6 +415,8 @@ class View:
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
         screen = self.screen()
         eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
+        self._opening = (sc, content, direction, np.asarray(eye, float),
+                         Viewport(screen.width, screen.height, right_limit=screen.right_limit))
         self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
         self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size,
                                              fov=screen.fov)
@@ -746,7 +750,16 @@ class View:
         if (self.projection is not None and viewport == self.viewport
                 and _same_camera(projection, self.projection)):
             return 0
-        self.projection, self.viewport = projection, viewport
+        opening = self._opening
+        if (opening is not None and viewport != opening[4] and np.linalg.norm(
+                np.asarray(position, float) - opening[3]) <= 1e-6 * self.scales.size):
+            # The opening camera was fitted to a viewport the browser had not reported yet
+            # (or the window was resized before the student moved the camera): fit it again.
+            self._set_camera(*opening[:3])
+            refit = 1
+        else:
+            self.projection, self.viewport = projection, viewport
+            refit = 0
         self._apply_layout()
         nodes, _, headline = self._layout_input
         changes = sum(node.commit() for node in nodes)
@@ -754,7 +767,7 @@ class View:
             changes += self.leaders.commit()
         if headline is not None:
             changes += self.verdict.commit()
-        return changes
+        return changes + refit
 
     # ---- results -------------------------------------------------------------------------
 

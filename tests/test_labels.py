@@ -441,3 +441,32 @@ def test_camera_moves_are_laid_out_at_most_ten_times_a_second_latest_wins() -> N
                 last.tan_half_fov), width, height) == 0
     finally:
         server.stop()
+
+
+def test_an_opening_camera_fitted_before_the_browser_said_its_size_is_fitted_again() -> None:
+    """The tab's first build used the default viewport (the browser had not reported its size
+    yet); when it reports another size while the camera is still where the server put it, the
+    opening camera is fitted to that size; once the student moved it, only labels follow."""
+    from scenes.view import Viewport
+    from tests.test_session import make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "exercise-8.13") as s:
+            v = s.view
+            assert v.projection is not None and v.viewport.width == 1280.0
+            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
+            fov = 2 * np.arctan(v.projection.tan_half_fov)
+            s.client.camera.image_width, s.client.camera.image_height = 1920, 1080
+            assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
+            assert v.viewport == Viewport(1920.0, 1080.0, right_limit=v.viewport.right_limit)
+            refitted = v.projection.eye
+            assert not np.allclose(refitted, eye)  # framed for the wider screen
+            # the student orbits, then the window is resized: the camera stays theirs
+            moved = orbited(v.projection, np.asarray(v.scales.center, float), 0.3)
+            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1920, 1080)
+            s.client.camera.image_width, s.client.camera.image_height = 1600, 900
+            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1600, 900)
+            assert np.allclose(v.projection.eye, moved.eye)
+    finally:
+        server.stop()
