@@ -4,7 +4,6 @@ viser server on port 0 and the session's stand-in client of tests/test_session.p
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -25,15 +24,7 @@ from scenes.drawing import (
 from scenes.results_html import LEGEND_HTML
 from scenes.session import Session
 from tests.test_session import PRESETS, FakeClient, fire_gizmo
-
-
-@pytest.fixture(scope="module")
-def server() -> Iterator[viser.ViserServer]:
-    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        yield srv
-    finally:
-        srv.stop()
+from tests.test_session import server as server  # noqa: F401 - the module's viser server
 
 
 def session_for(server: viser.ViserServer, preset_id: str, present: bool = False) -> Session:
