@@ -58,11 +58,16 @@ def collinearity(P: np.ndarray) -> np.ndarray:
     their best-fit line to their spread along it (J is singular iff the points are collinear,
     Exercise 8.12).
     """
+    P = np.asarray(P, dtype=float)
+    big = np.abs(P).max(axis=(-2, -1), keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):  # scale-free: P / max|P| (exact 2^k)
+        P = P * np.where(big > 0, np.ldexp(1.0, -np.frexp(big)[1]), 1.0)
     J = J_matrix(R_matrix(P))
     half_trace = 0.5 * np.trace(J, axis1=-2, axis2=-1)
+    cube = half_trace**3
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.linalg.det(J) / half_trace**3
-    return np.sqrt(np.clip(np.where(half_trace > 0, ratio, 0.0), 0.0, None))
+        ratio = np.linalg.det(J) / cube
+    return np.sqrt(np.clip(np.where(cube > 0, ratio, 0.0), 0.0, None))
 
 
 def rcond_frobenius(A: np.ndarray) -> np.ndarray:
@@ -118,7 +123,10 @@ def _robust_solve(r: np.ndarray,
         out = np.stack([(a00 * b0 + a01 * b1 + a02 * b2) * inv_det,
                         (a01 * b0 + a11 * b1 + a12 * b2) * inv_det,
                         (a02 * b0 + a12 * b1 + a22 * b2) * inv_det], axis=-1)
-        spread = np.sqrt(np.clip(np.where(half_tr > 0, det / half_tr**3, 0.0), 0.0, None))
+        # (tr J / 2)³ underflows only for offsets saturated far below the positions' round-off
+        # (centred_normalised): coincident to round-off, spread 0 — not 0/0.
+        cube = half_tr**3
+        spread = np.sqrt(np.clip(np.where(cube > 0, det / cube, 0.0), 0.0, None))
     return out, spread, half_tr
 
 

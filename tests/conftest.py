@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import settings
 
 from tests.chromium import ENV_VAR, ChromiumNotFound, find_chromium
 
@@ -33,6 +34,13 @@ INSTALL_HINT = ("install the browser test tools: `pip install -r requirements-de
 
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+# Property tests draw the same examples on every run ("default": a red CI run is reproducible
+# and a green one is not luck); "fuzz" draws fresh random examples on each run, to search
+# (`HYPOTHESIS_PROFILE=fuzz python -m pytest tests/test_numerics.py` in a loop; README).
+settings.register_profile("default", derandomize=True, print_blob=True)
+settings.register_profile("fuzz", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
 def pytest_configure(config: pytest.Config) -> None:

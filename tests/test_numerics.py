@@ -40,6 +40,7 @@ from kinematics import (
     velocity_round_off_floor,
 )
 from kinematics.report import analysis_to_json, json_text
+from kinematics.velocity import collinearity
 from kinematics.results import Analysis, NoteCode
 from tests.rigid import exact_rigid_motion
 
@@ -500,6 +501,26 @@ def test_points_coincident_to_round_off_at_1e122_are_coincident_not_a_zero_divis
     assert result.note(NoteCode.COINCIDENT) is not None
     assert_all_finite(result)
     json_text(analysis_to_json(result))
+
+
+def test_points_coincident_to_round_off_at_1e83_raise_collinear_for_omega_dot_not_nan() -> None:
+    # Found by hypothesis (CI): the third point 2.6e11 from two equal ones at 1.2e83, ω ~ 3e116:
+    # the offsets saturate at ~1e-55 in the scaled path, (tr J / 2)³ underflowed to 0 and the
+    # spread was 0/0 = NaN, so ω̇ came out NaN instead of "collinear or coincident".
+    from kinematics import CollinearPointsError
+
+    p = np.array([[0.0, 0.0, 1.21416806e83], [0.0, 0.0, 1.21416806e83],
+                  [2.59295801e11, 0.0, 1.21416806e83]])
+    with pytest.raises(CollinearPointsError):
+        omega_dot_robust(p, np.zeros((3, 3)), np.array([2.59295801e11, 0.0, 2.81645385e116]))
+
+
+def test_collinearity_is_scale_free_down_to_1e_minus_150_and_up_to_1e150() -> None:
+    P = np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]])
+    ref = float(collinearity(P))
+    assert 0.1 < ref < 1.0
+    for scale in (1e-150, 1e-100, 1e100, 1e150):
+        assert float(collinearity(P * scale)) == pytest.approx(ref, rel=1e-12), scale
 
 
 def test_coincident_points_with_one_moving_give_an_acceleration_floor_not_nan() -> None:
