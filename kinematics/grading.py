@@ -4,10 +4,12 @@ Pure: an answer key of :mod:`kinematics.answer_keys` (plain numbers) and the tex
 student typed, a typed :class:`~kinematics.answer_keys.Grade` out (the tolerance is derived
 there). It knows nothing of presets, sessions or viser; :mod:`scenes.exercise` builds the keys
 from a preset and the core's computation. Text goes through the project's one whitelisted
-parser (:func:`~kinematics.expressions.parse_vector_text`,
-:func:`~kinematics.expressions.parse_value`): exact expressions (``sqrt(2)/2``) and decimals
-(``0.7071``) alike, never evaluated as code. Several vectors in one text (a segment's ends, a
-line's point and direction) are separated by ``;``.
+grammar, evaluated in floating point with error bounds (:mod:`kinematics.grammar_float`, the
+same values and errors as :func:`~kinematics.expressions.parse_vector_text`, within 10⁻¹²,
+and without sympy unless a value is undecided — grading runs in the serving process):
+exact expressions (``sqrt(2)/2``) and decimals (``0.7071``) alike, never evaluated as code.
+Several vectors in one text (a segment's ends, a line's point and direction) are separated
+by ``;``.
 
 Feedback never contains the expected value: it names components (``x``, ``y``, ``z``), says
 "sign reversed" or "right direction, wrong magnitude", or names a confusable quantity of the
@@ -40,7 +42,8 @@ from kinematics.answer_keys import (
     YesNoKey,
 )
 from kinematics.errors import ExpressionError, InputError
-from kinematics.expressions import MAX_VECTOR_LENGTH, parse_value, parse_vector_text
+from kinematics.expressions import MAX_VECTOR_LENGTH
+from kinematics.grammar_float import read_text, read_vector_text
 
 __all__ = [
     "COMPONENTS", "MAX_ANSWER_LENGTH", "REL_TOL", "SLACK_TOL", "ZERO_FRACTION", "AnswerKey",
@@ -145,7 +148,7 @@ def _vectors(response: Response, counts: tuple[int, ...], names: Sequence[str],
     out = []
     for k, (offset, piece) in enumerate(pieces):
         try:
-            values, _ = parse_vector_text(piece, "")
+            values, _ = read_vector_text(piece, "")
         except (ExpressionError, InputError) as exc:
             reason = getattr(exc, "reason", str(exc))
             position = getattr(exc, "position", None)
@@ -224,7 +227,7 @@ def _number(response: Response) -> float:
     body = text.strip()
     lead = len(text) - len(text.lstrip())
     try:
-        x, _ = parse_value(body, "")
+        x, _ = read_text(body, "")
     except (ExpressionError, InputError) as exc:
         reason = getattr(exc, "reason", str(exc))
         position = getattr(exc, "position", None)

@@ -179,3 +179,27 @@ def test_a_line_may_be_a_pair_or_an_object_and_the_sheet_error_names_its_field()
     with pytest.raises(SheetError) as info:
         grade_answers(p, {"c": "0, 0, 0"}, "x.json")
     assert (info.value.file, info.value.field) == ("x.json", "answers.c")
+
+
+def test_grading_typed_answers_never_runs_sympy(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Check runs in the serving process: exact text (``2*sqrt(3)/3``) and decimals are graded
+    by the float grammar with error bounds, not by sympy (patched to fail here)."""
+    import kinematics.expressions as expressions
+    import kinematics.grammar_exact as grammar_exact
+
+    preset = PRESETS["exercise-8.1"]
+    for label in RIGHT_8_1:  # warm the per-preset facts (the core's analysis, no sympy)
+        grade_part(preset, label, "0, 0, 0" if label in "acd" else "0")
+
+    def refuse(*_: object, **__: object) -> None:
+        raise AssertionError("sympy parser called while grading")
+
+    monkeypatch.setattr(grammar_exact, "parse_canonical", refuse)
+    monkeypatch.setattr(expressions, "parse_text", refuse)
+    grades = {label: grade_part(preset, label, text, earned="abcdef")
+              for label, text in RIGHT_8_1.items() if label != "b"}
+    assert all(g.correct for g in grades.values()), grades
+    wrong = grade_part(preset, "d", "2*sqrt(2)/3, 0, 2*sqrt(3)/3", earned="abc")
+    assert not wrong.correct
+    refused = grade_part(preset, "c", "1, 2*sqrt(3)/, 0", earned="ab")
+    assert not refused.correct and refused.message
