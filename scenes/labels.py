@@ -1,11 +1,14 @@
 """Where the scene's labels go on screen, so that they do not cover one another (pure layout).
 
 Scene labels are drawn by the browser at a world position; to keep them apart they are laid
-out here in screen pixels, as seen by a :class:`Projection` (the camera pose a preset opens
-with), and mapped back to world positions at their anchors' depth. Each movable label keeps to
-the thing it names: it takes the first free spot of a ring around its anchor (its preferred
-side first, then farther out). Fixed labels and the anchors themselves are obstacles; the
-headline goes under the drawing, else above it.
+out here in screen pixels, as seen by a :class:`Projection` (the camera a preset opens with,
+then the client's live camera: :meth:`Projection.from_camera`), and mapped back to world
+positions at their anchors' depth. Each movable label keeps to the thing it names: it takes
+the first free spot of a ring around its anchor (its preferred side first, then farther out),
+shifted into the viewport where the ring leaves it. A label whose anchor is not on screen
+(behind the camera, off the edges or under the control panel) is not placed: the view hides
+it. Fixed labels and the anchors themselves are obstacles; the headline goes under the
+drawing, else above it.
 
 Screen coordinates here: pixels from the centre of the viewport, x to the right, y up.
 Drawing geometry only: nothing here knows what a label says or means.
@@ -26,26 +29,57 @@ Box = tuple[float, float, float, float]
 
 FOV = float(np.radians(75.0))
 """viser's default vertical field of view."""
-CHAR_PX = 7.0
 LINE_PX = 18.0
-"""Approximate size of a label's character and line at font_screen_scale 1 (px)."""
+"""Height of a label's box at font_screen_scale 1 (px): a line of a 12 px em and padding."""
 MARKER_PX = 5.0
 """Half the size of the keep-out square around every anchor (the point a label names)."""
 RING = ((1, 1), (1, -1), (-1, 1), (-1, -1), (0, 1), (0, -1), (1, 0), (-1, 0))
 """Directions tried around an anchor (after the label's preferred one)."""
-RING_STEPS = 4
+RING_STEPS = 5
 STEP_PX = 16.0
 """A label moves out by this much per ring step when every nearer spot is taken."""
 OFF_SCREEN_COST = 1e6
+SHIFT_COST = 20.0
+"""Cost of a px a spot is shifted to keep the label on screen (covered px² count 1 each)."""
 TOUCH_PX = 1e-6
 """Boxes that meet within this much do not overlap: a label on the first ring touches its
 anchor's keep-out square by construction, and rounding must not decide whether it may sit
 there."""
 
 
+EM_PX = 12.0
+"""viser draws a screen-sized label with a 12 px em at font_screen_scale 1."""
+PAD_PX = 6.0
+"""Room around the text: viser's padding is a fifth of a line (≈ 3 px), plus a margin."""
+_NARROW = frozenset("iljtfrI.,:;'′|!()[] ")
+_WIDE = frozenset("mwMWω")
+
+
+def _char_em(c: str) -> float:
+    """A character's advance in em, rounded up over the sans-serif fonts viser asks for
+    (Segoe UI, Roboto, Helvetica/Arial and their Linux stand-ins, DejaVu Sans)."""
+    if 0x300 <= ord(c) < 0x370:
+        return 0.0  # a combining mark (ṗ written p + U+0307)
+    if c in _NARROW:
+        return 0.34
+    if c in _WIDE:
+        return 0.9
+    if c.isdigit():
+        return 0.64
+    if "₀" <= c <= "₉":
+        return 0.42
+    if c.isupper():
+        return 0.74
+    if c.isalpha():
+        return 0.62
+    return 1.0  # symbols (✖ ⚠ ✔ —, ·) and anything else: wide
+
+
 def label_size(text: str, scale: float = 1.0) -> tuple[float, float]:
-    """Estimated (width, height) in pixels of a one-line label of ``text``."""
-    return (len(text) * CHAR_PX + 10.0) * scale, LINE_PX * scale
+    """Estimated (width, height) in pixels of a one-line label of ``text`` (the browser
+    test measures the real text and checks the estimate leaves no overlap)."""
+    width = sum(_char_em(c) for c in text) * EM_PX
+    return (width + PAD_PX) * scale, LINE_PX * scale
 
 
 @dataclass(frozen=True)
@@ -62,6 +96,16 @@ class Viewport:
         half_w, half_h, m = 0.5 * self.width, 0.5 * self.height, self.margin
         return (box[0] >= -half_w + m and box[2] <= self.right_limit - m
                 and box[1] >= -half_h + m and box[3] <= half_h - m)
+
+    def shows(self, x: float, y: float) -> bool:
+        """The screen point (x, y) is in the part of the viewport left of the panel."""
+        return (-0.5 * self.width <= x <= self.right_limit
+                and -0.5 * self.height <= y <= 0.5 * self.height)
+
+    def bounds(self) -> Box:
+        """Where a label's box may lie (inside the margins, left of the panel)."""
+        half_w, half_h, m = 0.5 * self.width, 0.5 * self.height, self.margin
+        return -half_w + m, -half_h + m, self.right_limit - m, half_h - m
 
 
 @dataclass(frozen=True)
@@ -91,6 +135,25 @@ class Projection:
         right /= np.linalg.norm(right)
         up = np.cross(right, forward)
         return cls(eye, forward, right, up, 0.5 * viewport.height, float(np.tan(0.5 * fov)), near)
+
+    @classmethod
+    def from_camera(cls, position: Sequence[float] | np.ndarray,
+                    wxyz: Sequence[float] | np.ndarray, fov: float, viewport: Viewport,
+                    near: float) -> Projection:
+        """The camera a viser client reports: ``position``, orientation ``wxyz`` (camera to
+        world, OpenCV axes: +z looks forward, +x is right, +y is down) and vertical ``fov``
+        (radians), for a viewport of ``viewport.height`` px."""
+        w, x, y, z = (float(v) for v in wxyz)
+        norm = math.sqrt(w * w + x * x + y * y + z * z)
+        if not norm > 0 or not math.isfinite(norm):
+            raise ValueError(f"not a rotation: wxyz = {tuple(wxyz)}")
+        w, x, y, z = w / norm, x / norm, y / norm, z / norm
+        # Columns of the rotation matrix: the camera's x, y and z axes in the world.
+        cam_x = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+        cam_y = np.array([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)])
+        cam_z = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        return cls(np.asarray(position, float), cam_z, cam_x, -cam_y, 0.5 * viewport.height,
+                   float(np.tan(0.5 * fov)), near)
 
     def __post_init__(self) -> None:
         # The frame as plain floats: a layout projects a few dozen points per update, and
@@ -129,6 +192,12 @@ class Label:
     size: tuple[float, float]
     first: tuple[int, int] = (1, 1)
     """The side tried first, as (dx, dy) signs: (1, 1) is up and to the right."""
+    also: tuple[Vec3, ...] = ()
+    """Other points of the same thing (a line's other spots), tried in order when
+    ``anchor`` is not on screen."""
+    marker: bool = True
+    """The anchor is a drawn point that other labels must not cover (False: a spot on a
+    line, such as the middle of a dashed pair line)."""
 
 
 @dataclass(frozen=True)
@@ -157,26 +226,12 @@ class Headline:
 @dataclass(frozen=True)
 class Layout:
     labels: tuple[Vec3 | None, ...]
-    """World position of each :class:`Label`'s centre, in input order (None: its anchor is
-    not in front of the camera; leave the label where it was)."""
+    """World position of each :class:`Label`'s centre, in input order (None: none of its
+    anchors is on screen; hide the label)."""
     headline: Vec3 | None = None
     """World position of the headline's centre (None: none asked for, or nothing to place)."""
     boxes: tuple[Box | None, ...] = field(default=())
     """Each label's screen box (for tests and for deciding whether anything moved)."""
-
-
-def _overlap(box: Box, others: Sequence[Box]) -> float:
-    """Area of ``box`` covered by ``others`` (summed; plain comparisons: this is the inner
-    loop of the layout)."""
-    x0, y0, x1, y1 = box
-    total = 0.0
-    for ox0, oy0, ox1, oy1 in others:
-        w = (x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0)
-        if w > TOUCH_PX:
-            h = (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0)
-            if h > TOUCH_PX:
-                total += w * h
-    return total
 
 
 def _centred(x: float, y: float, size: tuple[float, float]) -> Box:
@@ -212,56 +267,139 @@ def _place_headline(headline: Headline, projection: Projection, viewport: Viewpo
     return projection.to_world(x, y, centre[2]), _centred(x, y, headline.size)
 
 
-def _place(px: Vec3, label: Label, obstacles: Sequence[Box], viewport: Viewport) -> Box:
-    """The spot around ``px`` of least cost: covered area (px²) + ring step + a large cost
-    off screen; the search stops at the first step that has a spot costing no more than
-    the step itself (free, or almost)."""
+
+
+_DIRS = np.array(RING, float)
+_UNIT = _DIRS / np.hypot(_DIRS[:, 0], _DIRS[:, 1])[:, None]
+_ORDERS = {first: [RING.index(first)] + [k for k in range(len(RING)) if RING[k] != first]
+           for first in RING}
+_STEPS = np.arange(RING_STEPS, dtype=float)
+_UNIT_F = [(float(u[0]), float(u[1])) for u in _UNIT]
+FAST_STEPS = 2
+"""Ring steps tried one spot at a time before every spot is costed at once."""
+
+
+class _Obstacles:
+    """The boxes placed so far, as one array (grown in place)."""
+
+    def __init__(self, capacity: int) -> None:
+        self.boxes = np.empty((max(capacity, 1), 4))
+        self.rows: list[Box] = []
+        """The same boxes as tuples of floats (for the fast path)."""
+        self.n = 0
+
+    def add(self, box: Box) -> None:
+        if self.n == len(self.boxes):
+            self.boxes = np.concatenate([self.boxes, np.empty_like(self.boxes)])
+        self.boxes[self.n] = box
+        self.rows.append(box)
+        self.n += 1
+
+    def hits(self, box: Box) -> bool:
+        """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way)."""
+        x0, y0, x1, y1 = box
+        for ox0, oy0, ox1, oy1 in self.rows[:self.n]:
+            if ((x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0) > TOUCH_PX
+                    and (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0) > TOUCH_PX):
+                return True
+        return False
+
+    def covered(self, cand: np.ndarray) -> np.ndarray:
+        """Area of each candidate box (…, 4) covered by the obstacles (summed)."""
+        if self.n == 0:
+            return np.zeros(cand.shape[:-1])
+        o = self.boxes[:self.n]
+        c = cand[..., None, :]
+        w = np.minimum(c[..., 2], o[:, 2]) - np.maximum(c[..., 0], o[:, 0])
+        h = np.minimum(c[..., 3], o[:, 3]) - np.maximum(c[..., 1], o[:, 1])
+        area = np.where((w > TOUCH_PX) & (h > TOUCH_PX), w * h, 0.0)
+        return np.asarray(area.sum(axis=-1))
+
+
+def _candidates(px: Vec3, label: Label) -> np.ndarray:
+    """The ring's spots around ``px``, (steps, directions in the label's order, 4) boxes."""
     w, h = label.size
-    order = [label.first] + [d for d in RING if d != label.first]
-    best: tuple[float, Box] | None = None
-    for step in range(RING_STEPS):
-        for dx, dy in order:
-            norm = math.hypot(dx, dy)
-            cx = px[0] + dx * (w / 2 + 5) + dx / norm * STEP_PX * step
-            cy = px[1] + dy * (h / 2 + 3) + dy / norm * STEP_PX * step
-            box = _centred(cx, cy, label.size)
-            cost = (_overlap(box, obstacles) + step
-                    + (0.0 if viewport.contains(box) else OFF_SCREEN_COST))
-            if best is None or cost < best[0]:
-                best = (cost, box)
-            if cost <= step:
-                break
-        if best is not None and best[0] <= step:
-            break
-    assert best is not None
-    return best[1]
+    order = _ORDERS.get(label.first)
+    if order is None:
+        raise ValueError(f"not a ring direction: {label.first}")
+    dirs, unit = _DIRS[order], _UNIT[order]
+    cx = px[0] + dirs[:, 0] * (w / 2 + 5) + unit[:, 0] * STEP_PX * _STEPS[:, None]
+    cy = px[1] + dirs[:, 1] * (h / 2 + 3) + unit[:, 1] * STEP_PX * _STEPS[:, None]
+    return np.stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2], axis=-1)
+
+
+def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) -> Box:
+    """The spot around ``px`` of least cost: covered area (px²) + ring step + the shift that
+    keeps it on screen (px, times SHIFT_COST) + a large cost if it cannot fit at all; the
+    first spot, in ring order, that costs no more than its step (free and unshifted) wins."""
+    x0, y0, x1, y1 = viewport.bounds()
+    w, h = label.size
+    # Fast path, the usual case: one of the nearest spots is on screen and free, found in
+    # ring order with plain floats (a numpy evaluation of every spot costs several times
+    # more than trying a few).
+    order = _ORDERS.get(label.first)
+    if order is None:
+        raise ValueError(f"not a ring direction: {label.first}")
+    for step in range(FAST_STEPS):
+        for k in order:
+            sx, sy = RING[k]
+            ux, uy = _UNIT_F[k]
+            bx = px[0] + sx * (w / 2 + 5) + ux * STEP_PX * step - w / 2
+            by = px[1] + sy * (h / 2 + 3) + uy * STEP_PX * step - h / 2
+            if x0 <= bx and bx + w <= x1 and y0 <= by and by + h <= y1:
+                box = (bx, by, bx + w, by + h)
+                if not obstacles.hits(box):
+                    return box
+    cand = _candidates(px, label)
+    # Shift each spot into the viewport (a label wider than the screen stays off it).
+    dx = np.maximum(x0 - cand[..., 0], 0.0) - np.maximum(cand[..., 2] - x1, 0.0)
+    dy = np.maximum(y0 - cand[..., 1], 0.0) - np.maximum(cand[..., 3] - y1, 0.0)
+    shifted = cand + np.stack([dx, dy, dx, dy], axis=-1)
+    cost = (obstacles.covered(shifted) + _STEPS[:, None]
+            + SHIFT_COST * (np.abs(dx) + np.abs(dy))
+            + (OFF_SCREEN_COST if w > x1 - x0 or h > y1 - y0 else 0.0))
+    flat = cost.ravel()
+    free = np.flatnonzero(flat <= np.repeat(_STEPS, len(RING)))
+    k = int(free[0]) if len(free) else int(np.argmin(flat))
+    b = shifted.reshape(-1, 4)[k]
+    return float(b[0]), float(b[1]), float(b[2]), float(b[3])
+
+
+def _on_screen(label: Label, projection: Projection, viewport: Viewport) -> Vec3 | None:
+    """The first of the label's anchors that is on screen, projected."""
+    for point in (label.anchor, *label.also):
+        px = projection.to_screen(point)
+        if px is not None and viewport.shows(px[0], px[1]):
+            return px
+    return None
 
 
 def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Viewport, *,
                   fixed: Sequence[FixedLabel] = (), headline: Headline | None = None) -> Layout:
     """Screen-space layout of ``labels`` around their anchors (pure: same input, same output).
 
-    Obstacles, in this order: a small square at every anchor (a label must not hide a point
-    it does not name), the ``fixed`` labels, the headline; then each label in turn, in input
-    order, takes the first spot of its ring that is on screen and free of everything placed
-    before it (or, if there is none, the spot that is least covered).
+    Obstacles, in this order: a small square at every anchor that is a marker (a label must
+    not hide a point it does not name), the ``fixed`` labels, the headline; then each label
+    in turn, in input order, takes the first spot of its ring that is on screen and free of
+    everything placed before it (or, if there is none, the spot that is least covered and
+    least shifted). A label none of whose anchors is on screen gets no position.
     """
-    anchors = [projection.to_screen(label.anchor) for label in labels]
-    boxes: list[Box] = []
-    for px in anchors:
-        if px is not None:
-            boxes.append((px[0] - MARKER_PX, px[1] - MARKER_PX,
-                          px[0] + MARKER_PX, px[1] + MARKER_PX))
+    anchors = [_on_screen(label, projection, viewport) for label in labels]
+    obstacles = _Obstacles(2 * len(labels) + len(fixed) + 1)
+    for label, px in zip(labels, anchors):
+        if px is not None and label.marker:
+            obstacles.add((px[0] - MARKER_PX, px[1] - MARKER_PX,
+                           px[0] + MARKER_PX, px[1] + MARKER_PX))
     for still in fixed:
-        px = projection.to_screen(still.position)
-        if px is not None:
-            boxes.append(_fixed_box(px, still))
+        fpx = projection.to_screen(still.position)
+        if fpx is not None:
+            obstacles.add(_fixed_box(fpx, still))
     headline_at = None
     if headline is not None:
         placed = _place_headline(headline, projection, viewport)
         if placed is not None:
             headline_at, box = placed
-            boxes.append(box)
+            obstacles.add(box)
     positions: list[Vec3 | None] = []
     label_boxes: list[Box | None] = []
     for label, px in zip(labels, anchors):
@@ -269,8 +407,8 @@ def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Vie
             positions.append(None)
             label_boxes.append(None)
             continue
-        box = _place(px, label, boxes, viewport)
-        boxes.append(box)
+        box = _place(px, label, obstacles, viewport)
+        obstacles.add(box)
         label_boxes.append(box)
         positions.append(projection.to_world(0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]),
                                              px[2]))

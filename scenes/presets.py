@@ -18,6 +18,8 @@ File format (every table and field; unknown fields are refused, to catch typos):
     units = { length = "m", velocity = "m/s" }   # optional; also acceleration,
                                  # angular_velocity, angular_acceleration, force, moment
     reconstructed = "..."        # optional: what was reconstructed (figures not in the text)
+    marks = [{ label = "M", at = ["0", "sqrt(3)/2", "0"] }]   # optional: other points the
+                                 # questions name (not data: marked and labelled in the scene)
 
     [body]                       # the picture the points belong to (scenes.bodies)
     shape = "cube"               # cube: origin, size | plate: vertices (3), thickness (optional,
@@ -117,8 +119,9 @@ DATA_KINDS = ("velocities", "accelerations", "moments")
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
 
-_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "body",
-             "data", "parts")
+_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "marks",
+             "body", "data", "parts")
+_MARK_KEYS = ("label", "at")
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
 _BODY_KEYS = {
     "cube": ("shape", "origin", "size"),
@@ -164,6 +167,8 @@ class Preset:
     fixed_point_exact: tuple[Exact, ...] | None
     parts: tuple[Part, ...]
     path: Path
+    marks: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+    """Other points the questions name (label, position): drawn and labelled, not data."""
 
     def unit(self, quantity: str) -> str:
         """The unit of ``quantity`` (a key of ``units``), ``""`` when unitless."""
@@ -373,6 +378,20 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     # ---- body
     body = _body(ctx, table(ctx, require(ctx, doc, "body", ""), "body"), path)
 
+    marks = []
+    if "marks" in doc:
+        marks_raw = doc["marks"]
+        if not isinstance(marks_raw, list):
+            raise ctx.error("marks", f"expected a list of {{ label, at }} tables, got "
+                                     f"{describe(marks_raw)}")
+        for i, mraw in enumerate(marks_raw):
+            mtable = table(ctx, mraw, f"marks[{i}]")
+            check_keys(ctx, mtable, _MARK_KEYS, f"marks[{i}]")
+            mlabel = string(ctx, require(ctx, mtable, "label", f"marks[{i}]"),
+                            f"marks[{i}].label")
+            at, _, _ = triple(ctx, require(ctx, mtable, "at", f"marks[{i}]"), f"marks[{i}].at")
+            marks.append((mlabel, (float(at[0]), float(at[1]), float(at[2]))))
+
     # ---- parts
     parts_raw = require(ctx, doc, "parts", "")
     if not isinstance(parts_raw, list) or not parts_raw:
@@ -407,7 +426,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         points_exact=points_exact, velocities_exact=vecs["velocities"][1],
         accelerations_exact=vecs["accelerations"][1], moments_exact=vecs["moments"][1],
         fixed_point_exact=fixed_exact,
-        parts=tuple(parts), path=path,
+        parts=tuple(parts), path=path, marks=tuple(marks),
     )
 
 

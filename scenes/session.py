@@ -101,6 +101,9 @@ WORKERS = 3
 interpreter lock: a few are enough; more only contend)."""
 
 _POOL = ThreadPoolExecutor(max_workers=WORKERS, thread_name_prefix="session")
+CAMERA_INTERVAL = 0.1
+"""At most one label layout per this many seconds per tab for its camera moves (latest
+camera wins; the last one of a move is always laid out)."""
 
 
 _TICKER = Ticker(TICK_HZ)
@@ -186,6 +189,17 @@ class _Mode:
 @dataclass(frozen=True)
 class _Download:
     epoch: int
+
+
+@dataclass(frozen=True)
+class _Camera:
+    """The client's camera as it last reported it (orbit, zoom, pan, resize)."""
+
+    position: tuple[float, float, float]
+    wxyz: tuple[float, float, float, float]
+    fov: float
+    width: float
+    height: float
 
 
 @dataclass(frozen=True)
@@ -313,6 +327,13 @@ class Session:
         self._snap_undo: tuple[State, list[Moved]] | None = None
         """The data before the last snap and how far it moved each vector (until the data
         change again)."""
+        self._camera_latest: _Camera | None = None
+        self._camera_put = -1e9
+        """When a camera was last handed to the worker (time.monotonic)."""
+        self._camera_timer: Any = None
+        """The event loop's delayed hand-over of the latest camera, while one is due."""
+        self.camera_layouts = 0
+        """Label layouts done for camera moves (for tests and benchmarks)."""
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.view.present = present
@@ -386,6 +407,43 @@ class Session:
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
+        on_camera = getattr(getattr(client, "camera", None), "on_update", None)
+        if on_camera is not None:
+            on_camera(self._on_camera)
+
+    # ---- the camera (viser's event loop) ----------------------------------------------------
+
+    async def _on_camera(self, camera: Any) -> None:
+        """The browser's camera moved: keep the latest and hand it to the worker at most
+        once per ``CAMERA_INTERVAL`` (async: it runs on viser's event loop, where it only
+        records, never waits and never lays anything out)."""
+        try:
+            state = camera._state  # one consistent snapshot (viser replaces it per message)
+            latest = _Camera(
+                tuple(float(v) for v in state.position),  # type: ignore[arg-type]
+                tuple(float(v) for v in state.wxyz),  # type: ignore[arg-type]
+                float(state.fov), float(state.image_width), float(state.image_height))
+        except (AttributeError, TypeError, ValueError):
+            return
+        self._camera_latest = latest
+        if self._camera_timer is not None:
+            return  # a hand-over is due: it takes the latest
+        wait = self._camera_put + CAMERA_INTERVAL - time.monotonic()
+        if wait <= 0:
+            self._hand_camera()
+        else:
+            import asyncio
+
+            self._camera_timer = asyncio.get_running_loop().call_later(
+                wait, self._hand_camera)
+
+    def _hand_camera(self) -> None:
+        self._camera_timer = None
+        latest = self._camera_latest
+        if latest is None or self.closed:
+            return
+        self._camera_put = time.monotonic()
+        self._put(("camera",), latest)
 
     # ---- inputs (any thread; they only record and return) -------------------------------
 
@@ -588,6 +646,12 @@ class Session:
             elif isinstance(item, _Download):
                 if item.epoch == self._epoch and self.attempt is not None:
                     self._send_answers()
+            elif isinstance(item, _Camera):
+                moved = self.view.follow_camera(item.position, item.wxyz, item.fov,
+                                                item.width, item.height)
+                self.camera_layouts += 1
+                if moved and not render:
+                    self.client.flush()
             elif isinstance(item, _Derivation):
                 self.show_derivation = item.shown
                 render = True
@@ -772,7 +836,7 @@ class Session:
         self.results = compute(self.state, self._body)
         with self.client.atomic():
             self.view.build(self.state, self._body.mesh if self._body is not None else None,
-                            self.drag_mode, handles=not self.solving)
+                            self.drag_mode, handles=not self.solving, marks=preset.marks)
             self.panel.build(preset, self.state, self.drag_modes(), self.drag_mode,
                              self.show_accelerations, solve=self.solving)
             # The motion plays in Explore only (it shows ω and the axis), for point motions.
@@ -793,7 +857,7 @@ class Session:
         self.results = compute(self.state, self._body)
         with self.client.atomic():
             self.view.build(self.state, self._body.mesh if self._body is not None else None,
-                            self.drag_mode)
+                            self.drag_mode, marks=self.presets[self.state.preset_id].marks)
             self.view.fit_to_results(self.results)
             self._render()
 

@@ -16,7 +16,8 @@ label. The student's drags go out through the ``on_gizmo`` callback.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import re
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -62,7 +63,6 @@ from scenes.drawing import (
     shade,
 )
 from scenes.labels import (
-    FixedLabel,
     Headline,
     Label,
     Layout,
@@ -91,6 +91,34 @@ GizmoCallback = Callable[[int, np.ndarray, str], None]
 "end"), called on viser's event loop for the student's drags only: it must return at once."""
 
 BODY_EDGE = (110, 125, 140)
+DIAMOND = (0.9238795, 0.2705981, 0.2705981, 0.0)
+"""A cube turned 45° about (1, 1, 0): seen as a diamond (the marks of named body points)."""
+SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+MOVED_PX = 0.5
+"""A label whose new spot is within this much of where the browser draws it is not sent."""
+MARK = (150, 150, 150)
+"""The marks' grey: lighter than the data points' (their diamond shape and label say what
+they are)."""
+LEADER_PX = 9.0
+"""A label whose box is farther than this from its anchor gets a leader line to it."""
+LEADER = (120, 120, 120)
+
+
+def vector_name(symbol: str, point_label: str) -> str:
+    """The name of a point's vector: ``ṗ₁`` for P1's velocity; a point named otherwise
+    ("C0 (contact)") gives ``ṗ(C0)``."""
+    m = re.fullmatch(r"[A-Za-z]+(\d+)", point_label.strip())
+    if m:
+        return symbol + m.group(1).translate(SUBSCRIPTS)
+    word = point_label.split()[0] if point_label.split() else "?"
+    return f"{symbol}({word})"
+
+
+def _same_camera(a: Projection, b: Projection) -> bool:
+    """The two cameras are the same to the float (a camera message that changed nothing)."""
+    return (a.tan_half_fov == b.tan_half_fov and a.half_height_px == b.half_height_px
+            and all(np.array_equal(u, v) for u, v in ((a.eye, b.eye), (a.forward, b.forward),
+                                                       (a.right, b.right), (a.up, b.up))))
 
 
 class View:
@@ -102,7 +130,12 @@ class View:
         self.on_gizmo = on_gizmo
         self.scales: Scales | None = None
         self.projection: Projection | None = None
-        """The camera this preset opened with (labels are laid out as it sees them)."""
+        """The camera the labels are laid out for: the one this preset opened with, then the
+        client's live camera (:meth:`follow_camera`)."""
+        self._layout_projection: Projection | None = None
+        self.leaders: Node | None = None
+        self._layout_input: tuple[Any, ...] | None = None
+        """The last update's label layout input: (labelled nodes, labels, fixed, headline)."""
         self._nodes: list[Node | ArrowBatch] = []
         self._elements: frozenset[str] | None = None
         """Solve mode: the scene elements switched on; None: all (Explore)."""
@@ -124,6 +157,8 @@ class View:
         self._gizmo_offset: list[np.ndarray] = []
         self.labels: list[Node] = []
         """Every scene label of the preset (and the world frame's), for the tests."""
+        self._opening: tuple[Scales, np.ndarray, np.ndarray, np.ndarray, Viewport] | None = None
+        """The opening camera's inputs and eye (refitted if the viewport turns out other)."""
         self.scene.set_up_direction("+z")
         # Flat light (one ambient light, no directional lights, no environment map, hence no
         # shadow pass either): a mesh shows one colour whatever its orientation, the colour
@@ -193,13 +228,16 @@ class View:
         self._nodes, self._static = [], []
         self.labels = []
         self._layout_key = self._layout = None
+        self._layout_input = None
 
     def build(self, state: State, mesh: trimesh.Trimesh | None,
-              drag_mode: str = "velocities", *, handles: bool = True) -> None:
+              drag_mode: str = "velocities", *, handles: bool = True,
+              marks: Sequence[tuple[str, Sequence[float]]] = ()) -> None:
         """Declare this preset's nodes (removing the previous preset's); nothing but the body
         and the drag handles (placed for ``drag_mode``; none without ``handles``: Solve mode,
         where the data are fixed and a handle at an arrow tip would give the arrow away) is
-        sent before the first :meth:`update`."""
+        sent before the first :meth:`update`. ``marks``: other points of the body the preset's
+        questions name (label, position), drawn as small diamonds with their labels."""
         self.clear()
         # A fresh name for every build: the browser keeps the pose of a removed node's name
         # and would give it to a new node of the same name. Top-level names (no "/" inside)
@@ -249,6 +287,26 @@ class View:
                             for i in range(state.n)]
         self.point_labels = [self._label(f"{root}_point_label{i}", lab, scale=1.1)
                              for i, lab in enumerate(state.labels)]
+        # The arrows' names (ṗ1, p̈1; n1 for a moment), at their tips.
+        main_symbol = "n" if state.wrench else "ṗ"
+        self.vector_labels = [self._label(f"{root}_vector_label{i}",
+                                          vector_name(main_symbol, lab), scale=0.9)
+                              for i, lab in enumerate(state.labels)]
+        self.acc_labels = [self._label(f"{root}_acc_label{i}", vector_name("p̈", lab),
+                                       scale=0.9) for i, lab in enumerate(state.labels)]
+        # Points of the body the questions name (P4, the midpoint M, the ball's centre):
+        # small grey diamonds (octahedra), unlike the data points' spheres and C's dot.
+        self.marks: list[tuple[Node, Node, Vec3]] = []
+        for k, (text, at) in enumerate(marks):
+            where = vec3(at)
+            marker = self._keep(Node(partial(
+                self.scene.add_box, f"{root}_mark{k}", color=MARK,
+                dimensions=(1.6 * r_pt,) * 3, wxyz=DIAMOND, cast_shadow=False,
+                receive_shadow=False), assign=fastprops.assign))
+            marker.show(position=where)
+            label = self._label(f"{root}_mark_label{k}", text, scale=0.95)
+            label.show(position=where)
+            self.marks.append((marker, label, where))
         self.gizmos: list[viser.TransformControlsHandle] = []
         self._gizmo_sent: list[Vec3 | None] = []
         self._gizmo_offset = [np.zeros(3) for _ in range(state.n)]
@@ -269,7 +327,8 @@ class View:
             self.gizmos.append(gizmo)
             self._gizmo_sent.append(where)
         self.centroid = self._sphere(f"{root}_centroid", 0.7 * r_pt, (0, 0, 0))
-        self.centroid_label = self._label(f"{root}_centroid_label", "C", anchor="top-right")
+        self.centroid_label = self._label(f"{root}_centroid_label", "C (centroid)",
+                                          anchor="top-right", scale=0.9)
 
         # The live diagnosis of incompatible data: dashed lines between the disagreeing
         # points (one node for all of them) and a label on each.
@@ -288,11 +347,16 @@ class View:
         self.axis_dashed = self._lines(f"{root}_axis_dashed", PURPLE, 0.006 * t * L)
         self.axis_dashed.set(points=dashes(*along_x, 40).astype(np.float32))
         self.axis_label = self._label(f"{root}_axis_label", "ISA")
-        self.axis_point = self._sphere(f"{root}_axis_point", 0.8 * r_pt, ORANGE)
+        # A cube, not a sphere: it stays visible beside a data point or C it coincides with.
+        self.axis_point = self._keep(Node(partial(
+            self.scene.add_box, f"{root}_axis_point", dimensions=(1.5 * r_pt,) * 3,
+            cast_shadow=False, receive_shadow=False), assign=fastprops.assign))
         self.axis_point_label = self._label(f"{root}_axis_point_label", "P₀′",
                                             anchor="bottom-right", scale=0.85)
         self.axis_velocity_label = self._label(f"{root}_axis_velocity_label", "pω",
                                                scale=0.85)
+        # Leader lines from labels set apart from what they name (one node for all).
+        self.leaders = self._lines(f"{root}_leaders", LEADER, 0.003 * t * L)
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
         self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
@@ -351,6 +415,8 @@ class View:
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
         screen = self.screen()
         eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
+        self._opening = (sc, content, direction, np.asarray(eye, float),
+                         Viewport(screen.width, screen.height, right_limit=screen.right_limit))
         self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
         self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size,
                                              fov=screen.fov)
@@ -465,6 +531,7 @@ class View:
         acc_bad_points = {k for pair in acc_bad_pairs for k in pair}
 
         main = "moments" if state.wrench else "velocities"
+        self._vector_tips: dict[Node, np.ndarray] = {}
         vecs = state.array(main)
         accs = state.array("accelerations")
         for i in range(state.n):
@@ -472,12 +539,14 @@ class View:
             self.point_nodes[i].show(position=vec3(p))
             self.point_labels[i].show(position=vec3(p + off))
             given = solve is None or solve.shows(main, i)
-            self._arrow(self.arrows, p, None if vecs is None or not given else vecs[i],
-                        sc.vector, VERMILLION if i in bad_points else BLUE)
+            tip = self._arrow(self.arrows, p, None if vecs is None or not given else vecs[i],
+                              sc.vector, VERMILLION if i in bad_points else BLUE)
+            self._name_tip(self.vector_labels[i], tip)
             acc_given = solve is None or solve.shows("accelerations", i)
-            self._arrow(self.acc_arrows, p, None if accs is None else accs[i],
-                        sc.acceleration, VERMILLION if i in acc_bad_points else SKY,
-                        visible=show_accelerations and accs is not None and acc_given)
+            tip = self._arrow(self.acc_arrows, p, None if accs is None else accs[i],
+                              sc.acceleration, VERMILLION if i in acc_bad_points else SKY,
+                              visible=show_accelerations and accs is not None and acc_given)
+            self._name_tip(self.acc_labels[i], tip)
         self._vector_ends = self.arrows.ends()  # before the ISA's arrows join the batch
 
         dash_sets = []
@@ -540,44 +609,49 @@ class View:
         return label_size(node.text, node.scale)
 
     def _place_labels(self, results: Results, pts: np.ndarray) -> None:
-        """Lay the shown labels out so that they do not cover one another, as seen from the
-        camera this preset opened with (:func:`scenes.labels.layout_labels`), and the
-        headline under the drawing. Layout only: it moves labels, never results. Its inputs
-        are frozen values: when they equal the last ones, the last layout is reused."""
+        """Lay the shown labels out so that they do not cover one another and stay on screen,
+        as the camera sees them (:func:`scenes.labels.layout_labels`), and the headline under
+        the drawing. Layout only: it moves labels, never results. Its inputs are frozen
+        values: when they equal the last ones, the last layout is reused."""
         if self.projection is None or self.scales is None:
             return
         sc = self.scales
         movable: list[tuple[Node, Label]] = []
 
-        def want(node: Node, where: Any, first: tuple[int, int]) -> None:
+        def want(node: Node, where: Any, first: tuple[int, int], *,
+                 also: tuple[Vec3, ...] = (), marker: bool = True) -> None:
             if where is not None and node.shown:
-                movable.append((node, Label(vec3(where), self._size(node), first)))
+                movable.append((node, Label(vec3(where), self._size(node), first, also,
+                                            marker)))
 
         a, w = results.analysis, results.wrench
+        # In order of importance: earlier labels get the better spots.
         for i, label in enumerate(self.point_labels):
             want(label, pts[i], (1, 1))
-        want(self.world_label, (0.0, 0.0, 0.0), (-1, -1))
+        for _, label, where in self.marks:
+            want(label, where, (1, 1))
         want(self.centroid_label, self.centroid.position, (-1, -1))
-        if self.fixed_label.shown and results.state.fixed_point is not None:
-            want(self.fixed_label, results.state.fixed_point, (1, -1))
+        for label, tip in self._tips.items():
+            want(label, tip, (1, 1))
         point = None
         if a is not None and a.screw_axis is not None:
             point = a.screw_axis.point
         elif w is not None and w.line_point is not None:
             point = w.line_point
         want(self.axis_point_label, point, (-1, 1))
-        for label, tip in self._tips.items():
-            want(label, tip, (1, 1))
+        if self.fixed_label.shown and results.state.fixed_point is not None:
+            want(self.fixed_label, results.state.fixed_point, (1, -1))
         if self.min_label.shown:
             want(self.min_label, self._min_at, (1, -1))
-
-        # Fixed labels: the pair diagnoses and the axis label.
-        fixed = [FixedLabel(label.get("position"), self._size(label))
-                 for label in self.pair_labels.values() if label.shown]
-        if self.axis_label.shown:
-            fixed.append(FixedLabel(
-                self.axis_label.get("position"), self._size(self.axis_label),
-                "bottom-right" if self.axis_label.anchor == "bottom-right" else "bottom-left"))
+        for label, tip in self._vector_tips.items():
+            want(label, tip, (1, -1))
+        if self.axis_label.shown and self._axis_spots:
+            first = (-1, 1) if self.axis_label.anchor == "bottom-right" else (1, 1)
+            want(self.axis_label, self._axis_spots[0], first, also=self._axis_spots[1:],
+                 marker=False)
+        for (i, j), label in self.pair_labels.items():
+            want(label, 0.5 * (pts[i] + pts[j]), (1, 1), marker=False)
+        want(self.world_label, (0.0, 0.0, 0.0), (-1, -1))
 
         # The headline: under the drawing (points, body box, arrow tips), else above it.
         headline = None
@@ -588,20 +662,122 @@ class View:
                 vec3(p) for p in self._vector_ends)
             headline = Headline(self._size(self.verdict), content, corners, vec3(sc.center))
 
+        nodes = tuple(node for node, _ in movable)
         labels = tuple(label for _, label in movable)
-        key = (labels, tuple(fixed), headline)
-        if key != self._layout_key or self._layout is None:
-            self._layout = layout_labels(labels, self.projection, self.viewport, fixed=fixed,
+        self._layout_input = (nodes, labels, headline)
+        self._apply_layout()
+
+    def _apply_layout(self) -> None:
+        """Lay out the last update's labels for the current camera and say where each goes
+        (hidden when what it names is off screen); a label whose new spot is within
+        ``MOVED_PX`` of where it is drawn now keeps its position (nothing to send)."""
+        if self._layout_input is None or self.projection is None:
+            return
+        nodes, labels, headline = self._layout_input
+        key = (labels, headline, self.viewport)
+        if (key != self._layout_key or self._layout is None
+                or self._layout_projection is not self.projection):
+            self._layout = layout_labels(labels, self.projection, self.viewport,
                                          headline=headline)
             self._layout_key = key
+            self._layout_projection = self.projection
         layout = self._layout
-        if layout.headline is not None:
-            self.verdict.set(anchor="center-center", position=layout.headline)
-        for (node, _), position in zip(movable, layout.labels):
-            if position is not None:
-                node.set(anchor="center-center", position=position)
+        if headline is not None:
+            if layout.headline is not None:
+                self.verdict.show(anchor="center-center", position=layout.headline)
+            else:
+                self.verdict.hide()
+        self._leaders(labels, layout)
+        for node, position, box in zip(nodes, layout.labels, layout.boxes):
+            if position is None or box is None:
+                node.hide()
+                continue
+            node.show(anchor="center-center")
+            now = node.position
+            if now is not None:
+                seen = self.projection.to_screen(now)
+                cx, cy = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
+                if seen is not None and abs(seen[0] - cx) <= MOVED_PX and abs(
+                        seen[1] - cy) <= MOVED_PX:
+                    continue
+            node.set(position=position)
+
+    def _leaders(self, labels: Sequence[Label], layout: Layout) -> None:
+        """A thin line from each anchor to its label's box, for the labels the layout had to
+        set apart (farther than ``LEADER_PX``): which point a label names stays clear."""
+        assert self.projection is not None
+        segs = []
+        for label, box in zip(labels, layout.boxes):
+            if box is None:
+                continue
+            for point in (label.anchor, *label.also):
+                px = self.projection.to_screen(point)
+                if px is not None and self.viewport.shows(px[0], px[1]):
+                    break
+            else:
+                continue
+            nx = min(max(px[0], box[0]), box[2])
+            ny = min(max(px[1], box[1]), box[3])
+            d = float(np.hypot(nx - px[0], ny - px[1]))
+            if d <= LEADER_PX:
+                continue
+            start = 4.0 / d  # from 4 px off the anchor (its marker stays clear)
+            sx, sy = px[0] + start * (nx - px[0]), px[1] + start * (ny - px[1])
+            segs.append((self.projection.to_world(sx, sy, px[2]),
+                         self.projection.to_world(nx, ny, px[2])))
+        if segs and self.leaders is not None:
+            self.leaders.show(points=np.array(segs, dtype=np.float32))
+        elif self.leaders is not None:
+            self.leaders.hide()
+
+    def follow_camera(self, position: Sequence[float], wxyz: Sequence[float], fov: float,
+                      width: float, height: float) -> int:
+        """The client's camera moved (orbit, zoom, pan) or its viewport was resized: lay the
+        labels out again as it sees them and send the labels that moved. Returns the number
+        of property changes sent (0 when the camera is the one already laid out for)."""
+        if self.scales is None or self._layout_input is None:
+            return 0
+        if not (width > 0 and height > 0 and fov > 0):
+            return 0
+        screen = Screen(float(width), float(height),
+                        PANEL_PX_PRESENT if self.present else PANEL_PX)
+        viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
+        try:
+            projection = Projection.from_camera(position, wxyz, fov, viewport,
+                                                near=1e-6 * self.scales.size)
+        except ValueError:
+            return 0
+        if (self.projection is not None and viewport == self.viewport
+                and _same_camera(projection, self.projection)):
+            return 0
+        opening = self._opening
+        if (opening is not None and viewport != opening[4] and np.linalg.norm(
+                np.asarray(position, float) - opening[3]) <= 1e-6 * self.scales.size):
+            # The opening camera was fitted to a viewport the browser had not reported yet
+            # (or the window was resized before the student moved the camera): fit it again.
+            self._set_camera(*opening[:3])
+            refit = 1
+        else:
+            self.projection, self.viewport = projection, viewport
+            refit = 0
+        self._apply_layout()
+        nodes, _, headline = self._layout_input
+        changes = sum(node.commit() for node in nodes)
+        if self.leaders is not None:
+            changes += self.leaders.commit()
+        if headline is not None:
+            changes += self.verdict.commit()
+        return changes + refit
 
     # ---- results -------------------------------------------------------------------------
+
+    def _name_tip(self, label: Node, tip: np.ndarray | None) -> None:
+        """A data arrow's name at its tip (hidden with the arrow)."""
+        if tip is None:
+            label.hide()
+        else:
+            label.show(position=vec3(tip))
+            self._vector_tips[label] = tip
 
     def _hide_results(self) -> None:
         """Start from nothing of the results shown (what is shown is then said anew; only
@@ -613,6 +789,7 @@ class View:
             node.hide()
         self._tips: dict[Node, np.ndarray] = {}
         self._min_at: np.ndarray | None = None
+        self._axis_spots: tuple[Vec3, ...] = ()
 
     def _labelled_arrow(self, batch: ArrowBatch, label: Node, start: np.ndarray,
                         vec: np.ndarray | None, scale: float, color: Color,
@@ -640,6 +817,10 @@ class View:
         side = -1.0 if float(np.dot(e, self.projection.right)) > 0 else 1.0
         self.axis_label.show(text=label, anchor="bottom-right" if side < 0 else "bottom-left",
                              position=vec3(q + side * 0.95 * L * e))
+        # Where the layout may put it: that end of the line, else spots nearer the body, or
+        # the other end (after an orbit or a zoom the first may be off screen).
+        self._axis_spots = tuple(vec3(q + f * L * e) for f in (
+            side * 0.95, side * 0.6, -side * 0.95, -side * 0.6, side * 0.3))
         return q
 
     def _update_motion(self, a: Analysis, show_acc: bool) -> None:

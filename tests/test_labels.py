@@ -195,8 +195,9 @@ def test_the_headline_is_an_obstacle_for_the_labels() -> None:
 
 
 def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
-    """In each preset's opening scene, every label the layout places (the movable ones and
-    the headline) is on screen and covers no other label."""
+    """In each preset's opening scene (Explore: everything shown), every shown label is laid
+    out (centred where the layout put it), on screen and covers no other label; every
+    drawn data arrow has its name (ṗ₁, p̈₁, n₁) and every mark its label."""
     from tests.test_session import PRESETS, make_session
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -208,27 +209,264 @@ def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
                     assert s.wait_idle()
                 v = s.view
                 assert v.projection is not None
-                placed, others = [], []
-                movable = [v.world_label, *v.point_labels, v.centroid_label, v.omega_label,
-                           v.omega_dot_label, v.axis_point_label, v.axis_velocity_label,
-                           v.min_label, v.fixed_label, v.verdict]
-                fixed = [v.axis_label, *v.pair_labels.values()]
-                for group, handles in ((placed, movable), (others, fixed)):
-                    for h in handles:
-                        if not h.visible:
-                            continue
-                        px = v.projection.to_screen(h.position)
-                        assert px is not None, (pid, h.text)
-                        w, hh = v._size(h)
-                        x0 = {"center-center": px[0] - w / 2, "bottom-left": px[0],
-                              "bottom-right": px[0] - w}[h.anchor]
-                        y0 = px[1] - hh / 2 if h.anchor == "center-center" else px[1]
-                        group.append((h.text, (x0, y0, x0 + w, y0 + hh)))
+                placed = []
+                for h in v.labels:
+                    if not h.visible or not h.text:
+                        continue
+                    assert h.anchor == "center-center", (pid, h.text)
+                    px = v.projection.to_screen(h.position)
+                    assert px is not None, (pid, h.text)
+                    w, hh = v._size(h)
+                    placed.append((h.text, (px[0] - w / 2, px[1] - hh / 2,
+                                            px[0] + w / 2, px[1] + hh / 2)))
+                texts = [t for t, _ in placed]
                 assert len(placed) >= 5, pid
                 for i, (text, box) in enumerate(placed):
-                    assert VIEWPORT.contains(box), (pid, text, box)
-                    for other, obox in placed[:i] + others:
+                    assert v.viewport.contains(box), (pid, text, box)
+                    for other, obox in placed[:i]:
                         assert not overlaps(box, obox), (pid, text, other)
+                assert s.state is not None and v.scales is not None
+                kind, symbol = ("moments", "n") if s.state.wrench else ("velocities", "ṗ")
+                vecs = s.state.array(kind)
+                assert vecs is not None
+                drawn = {v.vector_labels[i].text for i in range(s.state.n)
+                         if np.linalg.norm(v.scales.vector * vecs[i]) >= 1e-4 * v.scales.size}
+                assert drawn == {t for t in texts if t.startswith(symbol)}, (pid, texts)
+                preset = PRESETS[pid]
+                for mark, _ in preset.marks:
+                    assert mark in texts, (pid, mark, texts)
+                accs = s.state.array("accelerations")
+                drawn = set() if accs is None or not s.show_accelerations else {
+                    v.acc_labels[i].text for i in range(s.state.n)
+                    if np.linalg.norm(v.scales.acceleration * accs[i]) >= 1e-4 * v.scales.size}
+                assert drawn == {t for t in texts if t.startswith("p̈")}, (pid, texts)
     finally:
         server.stop()
 
+
+# ----------------------------------------------------------------------------- live camera
+
+
+def test_a_reported_camera_projects_as_its_look_at_twin() -> None:
+    """viser reports a camera as position + wxyz (OpenCV axes: z forward, y down): the
+    projection built from it is the one built by looking at the same target."""
+    eye, target = np.array([3.0, -4.0, 2.0]), np.array([0.2, 0.1, -0.3])
+    twin = Projection.look_at(eye, target, VIEWPORT, near=1e-6)
+    rotation = np.column_stack([twin.right, -twin.up, twin.forward])  # camera → world
+    w = np.sqrt(max(0.0, 1 + np.trace(rotation))) / 2
+    x = (rotation[2, 1] - rotation[1, 2]) / (4 * w)
+    y = (rotation[0, 2] - rotation[2, 0]) / (4 * w)
+    z = (rotation[1, 0] - rotation[0, 1]) / (4 * w)
+    reported = Projection.from_camera(eye, (w, x, y, z), np.radians(75.0), VIEWPORT, 1e-6)
+    for point in [(0.0, 0.0, 0.0), (1.0, 2.0, -1.0), (-2.0, 0.5, 0.7)]:
+        assert reported.to_screen(point) == pytest.approx(twin.to_screen(point))
+    with pytest.raises(ValueError, match="not a rotation"):
+        Projection.from_camera(eye, (0.0, 0.0, 0.0, 0.0), 1.0, VIEWPORT, 1e-6)
+
+
+def test_a_label_whose_anchor_is_off_screen_is_not_placed_unless_another_spot_is_on() -> None:
+    half_w = VIEWPORT.width / 2
+    off = at(-half_w - 50, 0)  # left of the screen
+    under_panel = at(VIEWPORT.right_limit + 40, 0)  # under the control panel
+    on = at(-100, 0)
+    layout = layout_labels([Label(off, label_size("P1")), Label(under_panel, label_size("P2")),
+                            Label(off, label_size("ISA"), also=(under_panel, on))],
+                           CAMERA, VIEWPORT)
+    assert layout.labels[0] is None and layout.labels[1] is None
+    box = layout.boxes[2]
+    assert box is not None and gap(on, box) <= NEXT_TO + 1e-9  # at its first shown spot
+
+
+def test_a_label_at_the_edge_is_shifted_on_screen_and_keeps_clear_of_others() -> None:
+    """Anchors just inside the corners: every ring spot of a long label is partly off
+    screen, so the least shifted one is taken; it stays on screen and off its neighbour."""
+    half_w, half_h = VIEWPORT.width / 2, VIEWPORT.height / 2
+    corner = at(-half_w + 2, half_h - 2)
+    labels = [Label(corner, label_size("line of action — best fit (least squares)", 1.2)),
+              Label(at(-half_w + 30, half_h - 20), label_size("P1", 1.1))]
+    layout = layout_labels(labels, CAMERA, VIEWPORT)
+    boxes = [b for b in layout.boxes if b is not None]
+    assert len(boxes) == 2
+    for b in boxes:
+        assert VIEWPORT.contains(b), b
+    assert not overlaps(boxes[0], boxes[1])
+
+
+def test_coincident_anchors_get_separate_spots() -> None:
+    """A point on the axis (P₀′ on P1), ω's tip on the axis's arrow: labels of one spot
+    take different sides, none covers another's anchor."""
+    spot = at(-150, 20)
+    labels = [Label(spot, label_size("P1", 1.1), (1, 1)), Label(spot, label_size("P₀′"), (1, 1)),
+              Label(spot, label_size("C (centroid)", 0.9), (-1, -1)),
+              Label(spot, label_size("ω", 1.1), (1, 1))]
+    layout = layout_labels(labels, CAMERA, VIEWPORT)
+    boxes = [b for b in layout.boxes if b is not None]
+    assert len(boxes) == 4
+    for i, a in enumerate(boxes):
+        for b in boxes[:i]:
+            assert not overlaps(a, b), (a, b)
+        assert gap(spot, a) <= FARTHEST + 16 + 1e-9
+
+
+def reference_place(px: tuple[float, float, float], label: Label, obstacles: list[Box]
+                    ) -> Box:
+    """The layout's rule written as plain loops (the first free, unshifted spot in ring
+    order, else the least cost), to check the vectorised one against."""
+    from scenes.labels import RING_STEPS, SHIFT_COST, STEP_PX
+
+    w, h = label.size
+    x0, y0, x1, y1 = VIEWPORT.bounds()
+    order = [label.first] + [d for d in RING if d != label.first]
+    best = None
+    for step in range(RING_STEPS):
+        for dx, dy in order:
+            norm = np.hypot(dx, dy)
+            cx = px[0] + dx * (w / 2 + 5) + dx / norm * STEP_PX * step
+            cy = px[1] + dy * (h / 2 + 3) + dy / norm * STEP_PX * step
+            box = [cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2]
+            sx = max(x0 - box[0], 0) - max(box[2] - x1, 0)
+            sy = max(y0 - box[1], 0) - max(box[3] - y1, 0)
+            box = [box[0] + sx, box[1] + sy, box[2] + sx, box[3] + sy]
+            covered = 0.0
+            for o in obstacles:
+                ow = min(box[2], o[2]) - max(box[0], o[0])
+                oh = min(box[3], o[3]) - max(box[1], o[1])
+                if ow > 1e-6 and oh > 1e-6:
+                    covered += ow * oh
+            cost = covered + step + SHIFT_COST * (abs(sx) + abs(sy))
+            if cost <= step:
+                return tuple(box)  # type: ignore[return-value]
+            if best is None or cost < best[0]:
+                best = (cost, tuple(box))
+    assert best is not None
+    return best[1]  # type: ignore[return-value]
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(-600, 200), st.floats(-400, 400), st.integers(0, 7),
+                          st.integers(1, 12)), min_size=1, max_size=14))
+def test_the_vectorised_layout_follows_the_rule(spec: list[tuple[float, float, int, int]]
+                                                ) -> None:
+    from scenes.labels import MARKER_PX
+
+    labels = [Label(at(x, y), label_size("P" * n), RING[k]) for x, y, k, n in spec]
+    layout = layout_labels(labels, CAMERA, VIEWPORT)
+    obstacles: list[Box] = []
+    for label in labels:
+        px = CAMERA.to_screen(label.anchor)
+        assert px is not None
+        obstacles.append((px[0] - MARKER_PX, px[1] - MARKER_PX, px[0] + MARKER_PX,
+                          px[1] + MARKER_PX))
+    for label, box in zip(labels, layout.boxes):
+        px = CAMERA.to_screen(label.anchor)
+        assert px is not None and box is not None
+        expected = reference_place(px, label, obstacles)
+        assert box == pytest.approx(expected, abs=1e-9)
+        obstacles.append(box)
+
+
+def camera_wxyz(projection: Projection) -> tuple[float, float, float, float]:
+    """The orientation viser would report for ``projection`` (camera → world, OpenCV axes)."""
+    rotation = np.column_stack([projection.right, -projection.up, projection.forward])
+    w = np.sqrt(max(0.0, 1 + np.trace(rotation))) / 2
+    return (float(w), float((rotation[2, 1] - rotation[1, 2]) / (4 * w)),
+            float((rotation[0, 2] - rotation[2, 0]) / (4 * w)),
+            float((rotation[1, 0] - rotation[0, 1]) / (4 * w)))
+
+
+def orbited(projection: Projection, target: np.ndarray, angle: float) -> Projection:
+    """``projection`` turned by ``angle`` about the vertical through ``target``."""
+    c, s = np.cos(angle), np.sin(angle)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    eye = target + turn @ (projection.eye - target)
+    return Projection.look_at(eye, target, VIEWPORT, near=projection.near,
+                              fov=2 * float(np.arctan(projection.tan_half_fov)))
+
+
+def test_camera_moves_are_laid_out_at_most_ten_times_a_second_latest_wins() -> None:
+    """Sixty camera reports in 0.6 s (a student orbiting): the session lays the labels out a
+    few times, never more than once per 0.1 s, and last for the latest camera; afterwards
+    every label sits, for that camera, where the layout put it, on screen and apart; the
+    same camera again sends nothing."""
+    import asyncio
+    import time
+    from types import SimpleNamespace
+
+    from scenes.session import CAMERA_INTERVAL
+    from tests.test_session import make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "example-8.3.1") as s:
+            v = s.view
+            assert v.projection is not None and v.scales is not None
+            opening = v.projection
+            width, height = v.viewport.width, v.viewport.height
+            target = np.asarray(v.scales.center, float)
+            cameras = [orbited(opening, target, 0.01 * k) for k in range(1, 61)]
+
+            async def orbit() -> None:
+                for cam in cameras:
+                    state = SimpleNamespace(position=cam.eye, wxyz=camera_wxyz(cam),
+                                            fov=2 * np.arctan(cam.tan_half_fov),
+                                            image_width=width, image_height=height)
+                    await s._on_camera(SimpleNamespace(_state=state))
+                    await asyncio.sleep(0.01)
+                await asyncio.sleep(3 * CAMERA_INTERVAL)
+
+            start = time.monotonic()
+            asyncio.run(orbit())
+            elapsed = time.monotonic() - start
+            assert s.wait_idle()
+            assert 2 <= s.camera_layouts <= elapsed / CAMERA_INTERVAL + 1, (
+                s.camera_layouts, elapsed)
+            last = cameras[-1]
+            assert v.projection is not None
+            assert np.allclose(v.projection.eye, last.eye) and np.allclose(
+                v.projection.forward, last.forward)
+            boxes = []
+            for h in v.labels:
+                if h.visible and h.text:
+                    px = last.to_screen(h.position)
+                    assert px is not None
+                    w, hh = v._size(h)
+                    boxes.append((h.text, (px[0] - w / 2, px[1] - hh / 2, px[0] + w / 2,
+                                           px[1] + hh / 2)))
+            assert len(boxes) >= 8
+            for i, (text, box) in enumerate(boxes):
+                assert v.viewport.contains(box), (text, box)
+                for other, obox in boxes[:i]:
+                    assert not overlaps(box, obox), (text, other)
+            assert v.follow_camera(last.eye, camera_wxyz(last), 2 * np.arctan(
+                last.tan_half_fov), width, height) == 0
+    finally:
+        server.stop()
+
+
+def test_an_opening_camera_fitted_before_the_browser_said_its_size_is_fitted_again() -> None:
+    """The tab's first build used the default viewport (the browser had not reported its size
+    yet); when it reports another size while the camera is still where the server put it, the
+    opening camera is fitted to that size; once the student moved it, only labels follow."""
+    from scenes.view import Viewport
+    from tests.test_session import make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "exercise-8.13") as s:
+            v = s.view
+            assert v.projection is not None and v.viewport.width == 1280.0
+            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
+            fov = 2 * np.arctan(v.projection.tan_half_fov)
+            s.client.camera.image_width, s.client.camera.image_height = 1920, 1080
+            assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
+            assert v.viewport == Viewport(1920.0, 1080.0, right_limit=v.viewport.right_limit)
+            refitted = v.projection.eye
+            assert not np.allclose(refitted, eye)  # framed for the wider screen
+            # the student orbits, then the window is resized: the camera stays theirs
+            moved = orbited(v.projection, np.asarray(v.scales.center, float), 0.3)
+            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1920, 1080)
+            s.client.camera.image_width, s.client.camera.image_height = 1600, 900
+            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1600, 900)
+            assert np.allclose(v.projection.eye, moved.eye)
+    finally:
+        server.stop()

@@ -30,6 +30,7 @@ from scenes.math_text import typeset
 from scenes.presets import Part, Preset, load_presets
 from scenes.results_html import esc, preset_option
 from scenes.solve_html import answer_text
+from scenes.view import vector_name
 from tests.bench.servers import APP, Server, start_server
 from tests.loadclient import Frame, ViserClient, connect_ready
 
@@ -312,9 +313,16 @@ def test_nothing_answering_a_part_is_sent_before_it_is_earned(app_server: Server
             # absence of results, verdicts and drawings below.
             for mark in RESULT_MARKS:
                 assert mark not in text, f"{preset_id}: {mark!r} sent in Solve mode"
-            # Scene labels: the points' names, the origin, a fixed point; no verdict, no ω,
-            # no ISA, no minimum speed, no centroid.
-            allowed = {*preset.labels, "O", "fixed point", ""}
+            # Scene labels: the points' names, the origin, a fixed point, the points the
+            # question names (marks), the names of the GIVEN data's arrows (ṗ₁ when ṗ1 is
+            # given); no verdict, no ω, no ISA, no minimum speed, no centroid, no name of an
+            # arrow the question asks for.
+            symbols = {"velocities": "ṗ", "accelerations": "p̈", "moments": "n"}
+            arrow_names = {vector_name(symbols[kind], label)
+                           for kind, flags in preset.given.items() if kind in symbols
+                           for label, given in zip(preset.labels, flags) if given}
+            allowed = {*preset.labels, "O", "fixed point", "", *arrow_names,
+                       *(mark for mark, _ in preset.marks)}
             assert label_texts(rec) <= allowed, (preset_id, label_texts(rec) - allowed)
             # No arrow for a datum the question asks for; no ω, ω̇ or force drawn.
             main = "moments" if preset.moments is not None else "velocities"

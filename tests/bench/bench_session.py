@@ -10,6 +10,11 @@ messages it queued and their size on the wire as viser would send them (zstd lev
 plus the raw arrays, after viser's merging of messages to the same node; decompressed in
 brackets). The browser sends at most one pose per 50 ms while dragging.
 
+Then, for the same presets, the cost of following the client's camera: one label layout per
+camera report of an orbit (``View.follow_camera``, each report turned 0.5° about the vertical;
+the session lays out at most 10 of them per second per tab): CPU per layout and the messages
+it queued ("n/a" for a checkout whose labels do not follow the camera).
+
 ``--baseline PATH`` runs the same measurements, in the same run, on another checkout of the
 project (e.g. a ``git worktree`` of ``main``) first: the figures to compare with. The core
 count and the load average are printed beside every figure.
@@ -74,6 +79,40 @@ def wire_size(messages: list[Any]) -> tuple[int, int]:
     return 16 + len(zstandard.ZstdCompressor(level=1).compress(inner)) + raw, len(inner) + raw
 
 
+def camera_wxyz(projection: Any) -> tuple[float, float, float, float]:
+    """The orientation viser reports for a camera (camera → world, OpenCV axes)."""
+    rotation = np.column_stack([projection.right, -projection.up, projection.forward])
+    w = np.sqrt(max(0.0, 1 + np.trace(rotation))) / 2
+    return (float(w), float((rotation[2, 1] - rotation[1, 2]) / (4 * w)),
+            float((rotation[0, 2] - rotation[2, 0]) / (4 * w)),
+            float((rotation[1, 0] - rotation[0, 1]) / (4 * w)))
+
+
+def measure_camera(s: Any, rec: Recorder, steps: int) -> str:
+    view = s.view
+    if not hasattr(view, "follow_camera"):
+        return "n/a"
+    p = view.projection
+    target = np.asarray(view.scales.center, float)
+    fov = 2 * float(np.arctan(p.tan_half_fov))
+    width, height = view.viewport.width, view.viewport.height
+    counts = []
+    cpu0 = time.process_time()
+    for k in range(1, steps + 1):
+        a = np.radians(0.5 * k)
+        turn = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0],
+                         [0.0, 0.0, 1.0]])
+        eye = target + turn @ (p.eye - target)
+        forward, right, up = turn @ p.forward, turn @ p.right, turn @ p.up
+        cam = type(p)(eye, forward, right, up, p.half_height_px, p.tan_half_fov, p.near)
+        before = len(rec.messages)
+        with s.lock:
+            view.follow_camera(eye, camera_wxyz(cam), fov, width, height)
+        counts.append(len(rec.messages) - before)
+    cpu = (time.process_time() - cpu0) / steps * 1e3
+    return f"CPU {cpu:4.2f} ms/layout, {np.mean(counts):4.1f} messages"
+
+
 def measure(events: int) -> None:
     import viser
 
@@ -106,12 +145,14 @@ def measure(events: int) -> None:
                 body = getattr(s, "_body", None)  # the baseline has _body_mesh
                 mesh = body.mesh if body is not None else getattr(s, "_body_mesh", None)
                 faces = 0 if mesh is None else len(mesh.faces)
+                camera = measure_camera(s, rec, 100)
             wire = np.array(sizes)
             print(f"  {pid:15s} ({faces:4d} faces): event → flushed  median "
                   f"{statistics.median(samples):5.2f} ms  p95 {np.percentile(samples, 95):5.2f} "
                   f"ms;  CPU {cpu:4.2f} ms/update;  {np.mean(counts):4.1f} messages, "
                   f"{np.mean(wire[:, 0]) / 1024:4.2f} KB wire ({np.mean(wire[:, 1]) / 1024:4.2f} "
                   f"KB) per update  {load_note()}", flush=True)
+            print(f"  {'':15s}  camera orbit: {camera}  {load_note()}", flush=True)
     finally:
         with contextlib.redirect_stdout(io.StringIO()):
             server.stop()
