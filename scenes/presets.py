@@ -14,6 +14,8 @@ File format (every table and field; unknown fields are refused, to catch typos):
                                  # examples and demos in Explore)
     number = "8.2.1 (c)"         # as the book numbers it; sorted naturally
     title = "..."
+    menu = "..."                 # optional: the short title shown in the preset menu (at most
+                                 # MENU_MAX characters; default: title); title is the heading
     summary = "..."              # the situation and what to find
     units = { length = "m", velocity = "m/s" }   # optional; also acceleration,
                                  # angular_velocity, angular_acceleration, force, moment
@@ -114,12 +116,16 @@ __all__ = [
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 
 KINDS = ("example", "exercise", "demo")
+MENU_MAX = 28
+"""Longest short title (``menu``). The built-in presets' menu texts ("Example 8.2.1 (a) — "
+and the title) fit the menu's box at 1280×720 and in presentation mode at 1920×1080, as
+measured in the browser by tests/test_present_browser.py; about 45 characters fit."""
 DATA_KINDS = ("velocities", "accelerations", "moments")
 """The per-point data a preset may give besides the points (a part may ask for them)."""
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
 
-_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "marks",
+_TOP_KEYS = ("id", "kind", "number", "title", "menu", "summary", "units", "reconstructed", "marks",
              "body", "data", "parts")
 _MARK_KEYS = ("label", "at")
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
@@ -145,6 +151,8 @@ class Preset:
     kind: str
     number: str
     title: str
+    menu: str
+    """The preset menu's short title (the file's ``menu``, else its ``title``)."""
     summary: str
     units: Mapping[str, str]
     reconstructed: str | None
@@ -326,6 +334,12 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     kind = choice(ctx, require(ctx, doc, "kind", ""), KINDS, "kind")
     book_number = string(ctx, require(ctx, doc, "number", ""), "number")
     title = string(ctx, require(ctx, doc, "title", ""), "title")
+    menu = title
+    if "menu" in doc:
+        menu = string(ctx, doc["menu"], "menu").strip()
+        if not menu or len(menu) > MENU_MAX:
+            raise ctx.error("menu", f"expected 1 to {MENU_MAX} characters (the menu's box "
+                                    f"shows no more), got {len(menu)}")
     summary = string(ctx, require(ctx, doc, "summary", ""), "summary")
 
     units: dict[str, str] = {}
@@ -415,7 +429,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         parts.append(part)
 
     return Preset(
-        id=pid, kind=kind, number=book_number, title=title, summary=summary,
+        id=pid, kind=kind, number=book_number, title=title, menu=menu, summary=summary,
         units=MappingProxyType(units),
         reconstructed=reconstructed, body=body, labels=labels,
         points=points, velocities=vecs["velocities"][0],

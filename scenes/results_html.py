@@ -75,7 +75,13 @@ def esc(text: object) -> str:
 
 
 def preset_option(preset: Preset) -> str:
-    """The dropdown text of a preset: "Example 8.2.1 (c) — Cube: the compatible motion"."""
+    """The dropdown text of a preset, short enough for the menu's box: "Example 8.2.1 (c) —
+    Cube, compatible" (its ``menu`` title; :func:`preset_heading` is the full one)."""
+    return f"{KIND_TITLES.get(preset.kind, preset.kind.title())} {preset.number} — {preset.menu}"
+
+
+def preset_heading(preset: Preset) -> str:
+    """The heading of a preset: "Example 8.2.1 (c) — Cube: the compatible motion"."""
     return f"{KIND_TITLES.get(preset.kind, preset.kind.title())} {preset.number} — {preset.title}"
 
 
@@ -573,7 +579,7 @@ def about_html(preset: Preset, solutions: bool = True, questions: bool = True) -
     if getattr(preset, "reconstructed", None):
         recon = ('<details class="recon"><summary>⚠ Reconstructed data (not printed in the '
                  f'book)</summary>{esc(preset.reconstructed)}</details>')
-    return (f'<div class="k8-about"><h3 class="title">{esc(preset_option(preset))}</h3>'
+    return (f'<div class="k8-about"><h3 class="title">{esc(preset_heading(preset))}</h3>'
             f'<p class="summary">{esc(preset.summary.strip())}</p>'
             + (f'<ol class="parts">{parts}</ol>' if questions else "")
             + f"{unit_note}{recon}</div>")

@@ -20,7 +20,7 @@ import time
 from playwright.sync_api import sync_playwright
 
 from scenes.presets import load_presets
-from scenes.results_html import preset_option
+from scenes.results_html import preset_heading, preset_option
 from tests.chromium import find_chromium
 
 SHOTS = ("example-8.3.1", "exercise-8.1", "exercise-8.13", "demo-8.12-rotated-frame")
@@ -46,7 +46,8 @@ def _open(page, preset) -> None:  # type: ignore[no-untyped-def]
     page.get_by_label("Preset", exact=True).click()
     page.get_by_role("option", name=option, exact=True).click()
     page.wait_for_function("""t => { const e = document.querySelector('.k8-about .title');
-                                     return e && e.innerText.trim() === t; }""", arg=option)
+                                     return e && e.innerText.trim() === t; }""",
+                           arg=preset_heading(preset))
     if preset.kind == "exercise":
         page.wait_for_selector('.k8-mode[data-mode="solve"]', state="attached")
         page.get_by_role("button", name="Explore: show everything").click()

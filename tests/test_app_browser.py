@@ -19,7 +19,7 @@ from scenes.bodies import build_body
 from scenes.camera import FOV, Screen, camera_content, fit_angular, frame, view_direction
 from scenes.drawing import fit_scales, gizmo_scale
 from scenes.presets import load_presets
-from scenes.results_html import field_label, preset_option
+from scenes.results_html import field_label, preset_heading, preset_option
 from scenes.state import state_from_preset
 
 pytestmark = pytest.mark.browser
@@ -89,7 +89,8 @@ def select_preset(page: Any, preset_id: str, *, explore: bool = True) -> None:
     page.get_by_role("option", name=option, exact=True).click()
     page.wait_for_function(
         """t => { const e = document.querySelector('.k8-about .title');
-                  return e && e.innerText.trim() === t; }""", arg=option)
+                  return e && e.innerText.trim() === t; }""",
+        arg=preset_heading(PRESETS[preset_id]))
     if PRESETS[preset_id].kind == "exercise":
         page.wait_for_selector('.k8-mode[data-mode="solve"]', state="attached")
         if not explore:
@@ -149,7 +150,8 @@ def test_page_loads_with_scene_and_panel(open_page: Any, screenshot_dir: Any) ->
     assert page.get_by_label("Preset", exact=True).input_value() == preset_option(PRESETS[FIRST])
     assert page.get_by_text("Reset to preset").is_visible()
     assert page.locator(".k8-results .verdict").first.is_visible()
-    assert page.locator(".k8-about .title").inner_text().strip() == preset_option(PRESETS[FIRST])
+    heading = page.locator(".k8-about .title").inner_text().strip()
+    assert heading == preset_heading(PRESETS[FIRST])
     time.sleep(1.0)
     shot(page, screenshot_dir, "01-start")
 

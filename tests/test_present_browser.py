@@ -29,6 +29,7 @@ from scenes.camera import (
 )
 from scenes.drawing import fit_scales
 from scenes.presets import load_presets
+from scenes.results_html import preset_option
 from scenes.state import state_from_preset
 from tests.conftest import app_stderr, dismiss_webgl_notice, start_app, stop_app
 from tests.test_app_browser import select_preset
@@ -75,11 +76,23 @@ def open_at(browser: Any, app_process: tuple[Any, str]) -> Iterator[Callable[...
 
 
 def set_checkbox(page: Any, label: str, on: bool) -> None:
+    """Tick or untick a toggle of the Display folder, opening the folder if it is folded.
+    A folder that was just folded still shows the box while it collapses: the click then
+    finds it hidden and the folder is opened again."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
     box = page.get_by_label(label, exact=True)
-    if not box.is_visible():
-        page.get_by_text("Display", exact=True).click()
-    if box.is_checked() != on:
-        box.click()
+    for _ in range(3):
+        if not box.is_visible():
+            page.get_by_text("Display", exact=True).click()
+            box.wait_for(state="visible")
+        try:
+            if box.is_checked() != on:
+                box.click(timeout=5_000)
+            return
+        except PlaywrightTimeout:
+            continue
+    raise AssertionError(f"could not set the {label!r} toggle")
 
 
 def set_presentation(page: Any, on: bool) -> None:
@@ -123,6 +136,33 @@ def test_presentation_panel_text_is_20_px_or_more(open_at: Any) -> None:
     page.wait_for_function(
         "w => document.querySelector('[data-testid=\"floating-panel\"]')"
         ".getBoundingClientRect().width < w", arg=PANEL_PX + 1)
+
+
+MENU_TEXT_FITS = """options => {
+    const input = document.querySelector('input[aria-label="Preset"]')
+        || [...document.querySelectorAll('label')].find(l => l.innerText.trim() === 'Preset')
+            ?.closest('.mantine-InputWrapper-root, div')?.parentElement?.querySelector('input');
+    const style = getComputedStyle(input);
+    const room = input.clientWidth - parseFloat(style.paddingLeft)
+        - parseFloat(style.paddingRight);
+    const ctx = document.createElement('canvas').getContext('2d');
+    ctx.font = `${style.fontWeight} ${style.fontSize} ${style.fontFamily}`;
+    return [room, options.map(t => [t, ctx.measureText(t).width])];
+}"""
+
+
+@pytest.mark.parametrize("viewport", [PROJECTOR, LAPTOP], ids=["projector", "laptop"])
+def test_every_preset_menu_text_fits_the_menu_box(open_at: Any, viewport: dict[str, int]
+                                                  ) -> None:
+    """The preset menu's box shows the whole option text of every preset (its short ``menu``
+    title), in presentation mode on the projector and in normal mode on the laptop."""
+    page = open_at(viewport)
+    if viewport is LAPTOP:
+        set_presentation(page, False)
+    room, widths = page.evaluate(MENU_TEXT_FITS, [preset_option(p) for p in PRESETS.values()])
+    assert room > 150, room
+    too_wide = [(text, round(w)) for text, w in widths if w > room]
+    assert not too_wide, (round(room), too_wide)
 
 
 def test_screenshots_projector_and_laptop(open_at: Any, screenshot_dir: Any) -> None:

@@ -743,3 +743,14 @@ def test_a_bad_file_in_a_folder_is_named_by_load_presets(tmp_path):
     write(tmp_path, GOOD.replace('size = "1"', 'size = "1/0"'), "broken")
     with pytest.raises(PresetError, match=r"^broken\.toml: body\.size"):
         load_presets(tmp_path)
+
+
+def test_a_menu_title_longer_than_the_box_shows_is_refused_by_name(tmp_path: Path) -> None:
+    from scenes.presets import MENU_MAX, PRESETS_DIR, PresetError, load_preset
+
+    text = (PRESETS_DIR / "example-8.2.1c.toml").read_text(encoding="utf-8")
+    path = tmp_path / "example-8.2.1c.toml"
+    path.write_text(text.replace('menu = "Cube, compatible motion"',
+                                 'menu = "' + "x" * (MENU_MAX + 1) + '"'), encoding="utf-8")
+    with pytest.raises(PresetError, match=r"example-8\.2\.1c\.toml: menu: expected 1 to 28"):
+        load_preset(path)

@@ -28,8 +28,11 @@ CUBE = (PRESETS_DIR / "example-8.2.1c.toml").read_text(encoding="utf-8")
 
 
 def _renamed(new_id: str, text: str = CUBE) -> str:
+    """The built-in cube file with another id and title, and no short menu title (the menu
+    shows the title then)."""
     return text.replace('id = "example-8.2.1c"', f'id = "{new_id}"').replace(
-        'title = "Cube: the compatible motion"', 'title = "My cube"')
+        'title = "Cube: the compatible motion"', 'title = "My cube"').replace(
+        'menu = "Cube, compatible motion"\n', "")
 
 
 @pytest.fixture
@@ -46,6 +49,7 @@ def teacher_dir(tmp_path: Path) -> Path:
 def test_good_files_load_and_each_bad_one_is_named_by_file_and_field(teacher_dir: Path) -> None:
     found, errors = load_teacher_presets(teacher_dir, BUILTIN)
     assert list(found) == ["my-cube"] and found["my-cube"].title == "My cube"
+    assert found["my-cube"].menu == "My cube"
     by_file = {e.file: e for e in errors}
     assert set(by_file) == {"two-points.toml", "example-8.2.1c.toml", "broken.toml"}
     assert by_file["two-points.toml"].field.startswith("data")
