@@ -28,7 +28,7 @@ import pytest
 from kinematics.display import exact_text, format_float, vector_text
 from scenes.math_text import typeset
 from scenes.presets import Part, Preset, load_presets
-from scenes.results_html import esc, preset_option
+from scenes.results_html import esc, preset_heading, preset_option
 from scenes.solve_html import answer_text
 from scenes.view import vector_name
 from tests.bench.servers import APP, Server, start_server
@@ -170,7 +170,8 @@ def shown_strings(part: Part) -> list[str]:
 def question_corpus(preset: Preset) -> str:
     """What the question itself shows: title, summary, questions, the given data (as written,
     as the app writes them, and their decimals)."""
-    texts = [preset.title, preset.summary, preset.reconstructed or "", preset_option(preset)]
+    texts = [preset.title, preset.summary, preset.reconstructed or "", preset_option(preset),
+             preset_heading(preset)]
     texts += [p.question + " " + (p.prompt or "") for p in preset.parts]
     given = preset.given
     for kind, flags in given.items():
@@ -250,7 +251,7 @@ async def open_exercise(url: str, preset_id: str) -> tuple[ViserClient, Recorder
     client.add_listener(rec)
     await client.set_text("Preset", preset_option(PRESETS[preset_id]))
     await client.wait_for(lambda: any(
-        preset_option(PRESETS[preset_id]) in c for c in rec.text().splitlines()), 20.0,
+        preset_heading(PRESETS[preset_id]) in c for c in rec.text().splitlines()), 20.0,
         f"the panel to show {preset_id}")
     await client.wait_quiet(0.5, 20.0)
     return client, rec
