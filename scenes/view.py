@@ -93,7 +93,6 @@ GizmoCallback = Callable[[int, np.ndarray, str], None]
 BODY_EDGE = (110, 125, 140)
 DIAMOND = (0.9238795, 0.2705981, 0.2705981, 0.0)
 """A cube turned 45° about (1, 1, 0): seen as a diamond (the marks of named body points)."""
-SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 MOVED_PX = 0.5
 """A label whose new spot is within this much of where the browser draws it is not sent."""
 MARK = (150, 150, 150)
@@ -105,11 +104,12 @@ LEADER = (120, 120, 120)
 
 
 def vector_name(symbol: str, point_label: str) -> str:
-    """The name of a point's vector: ``ṗ₁`` for P1's velocity; a point named otherwise
-    ("C0 (contact)") gives ``ṗ(C0)``."""
+    """The name of a point's vector, as the panel's fields name it: ``ṗ1`` for P1's velocity
+    (full-size digits: a subscript is too small to read from the back of a room); a point
+    named otherwise ("C0 (contact)") gives ``ṗ(C0)``."""
     m = re.fullmatch(r"[A-Za-z]+(\d+)", point_label.strip())
     if m:
-        return symbol + m.group(1).translate(SUBSCRIPTS)
+        return symbol + m.group(1)
     word = point_label.split()[0] if point_label.split() else "?"
     return f"{symbol}({word})"
 
@@ -290,10 +290,10 @@ class View:
         # The arrows' names (ṗ1, p̈1; n1 for a moment), at their tips.
         main_symbol = "n" if state.wrench else "ṗ"
         self.vector_labels = [self._label(f"{root}_vector_label{i}",
-                                          vector_name(main_symbol, lab), scale=0.9)
+                                          vector_name(main_symbol, lab), scale=1.0)
                               for i, lab in enumerate(state.labels)]
         self.acc_labels = [self._label(f"{root}_acc_label{i}", vector_name("p̈", lab),
-                                       scale=0.9) for i, lab in enumerate(state.labels)]
+                                       scale=1.0) for i, lab in enumerate(state.labels)]
         # Points of the body the questions name (P4, the midpoint M, the ball's centre):
         # small grey diamonds (octahedra), unlike the data points' spheres and C's dot.
         self.marks: list[tuple[Node, Node, Vec3]] = []

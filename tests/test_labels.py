@@ -197,7 +197,7 @@ def test_the_headline_is_an_obstacle_for_the_labels() -> None:
 def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
     """In each preset's opening scene (Explore: everything shown), every shown label is laid
     out (centred where the layout put it), on screen and covers no other label; every
-    drawn data arrow has its name (ṗ₁, p̈₁, n₁) and every mark its label."""
+    drawn data arrow has its name (ṗ1, p̈1, n1) and every mark its label."""
     from tests.test_session import PRESETS, make_session
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)

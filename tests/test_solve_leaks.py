@@ -315,7 +315,7 @@ def test_nothing_answering_a_part_is_sent_before_it_is_earned(app_server: Server
             for mark in RESULT_MARKS:
                 assert mark not in text, f"{preset_id}: {mark!r} sent in Solve mode"
             # Scene labels: the points' names, the origin, a fixed point, the points the
-            # question names (marks), the names of the GIVEN data's arrows (ṗ₁ when ṗ1 is
+            # question names (marks), the names of the GIVEN data's arrows (ṗ1 when ṗ1 is
             # given); no verdict, no ω, no ISA, no minimum speed, no centroid, no name of an
             # arrow the question asks for.
             symbols = {"velocities": "ṗ", "accelerations": "p̈", "moments": "n"}
