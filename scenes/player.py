@@ -22,7 +22,7 @@ from enum import Enum
 import numpy as np
 
 from kinematics.errors import KinematicsError
-from kinematics.motion import axes_at, loop_span, motion, poses
+from kinematics.motion import Motion, axes_at, loop_span, motion, poses
 from kinematics.results import Analysis
 
 SAMPLES = 361
@@ -81,6 +81,8 @@ class Track:
     capped: bool
     """The loop is shorter than one turn: ω would change by more than its own size within
     a turn (:func:`kinematics.motion.loop_span`)."""
+    motion: Motion | None = None
+    """The motion the loop integrates (for checks along it, Exercise 8.9)."""
 
 
 def track_of(analysis: Analysis | None, size: float, *,
@@ -114,7 +116,8 @@ def track_of(analysis: Analysis | None, size: float, *,
         return Refusal.NO_RESULT
     return Track(span, times, p.rotations, p.translations, p.apply(a.points),
                  axis_points, axis_directions, turning, not m.constant_twist,
-                 "turn" if nw > 0.0 else "slide", nw > 0.0 and span * nw < 2 * math.pi * 0.999)
+                 "turn" if nw > 0.0 else "slide", nw > 0.0 and span * nw < 2 * math.pi * 0.999,
+                 m)
 
 
 class Player:

@@ -18,6 +18,10 @@ File format (every table and field; unknown fields are refused, to catch typos):
     units = { length = "m", velocity = "m/s" }   # optional; also acceleration,
                                  # angular_velocity, angular_acceleration, force, moment
     reconstructed = "..."        # optional: what was reconstructed (figures not in the text)
+    opens = "identities"         # optional: a folder of the panel opened at the start, one
+                                 # of OPENS: identities (Exercises 8.4, 8.5, 8.9: both sides
+                                 # of each identity, live) | wrench (Exercise 8.10: D's
+                                 # singularity for a wrench, both forms)
 
     [body]                       # the picture the points belong to (scenes.bodies)
     shape = "cube"               # cube: origin, size | plate: vertices (3), thickness (optional,
@@ -103,7 +107,7 @@ from scenes.preset_parts import (
 )
 
 __all__ = [
-    "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "PRESETS_DIR",
+    "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "OPENS", "PRESETS_DIR",
     "SCENE_ELEMENTS", "SHAPES", "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "BodySpec",
     "Part", "Preset", "PresetError", "UPLOAD_LIMIT", "load_preset", "load_presets",
     "load_teacher_presets", "preset_from_upload", "natural_key", "preset_ids",
@@ -117,8 +121,10 @@ DATA_KINDS = ("velocities", "accelerations", "moments")
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
 
-_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "body",
-             "data", "parts")
+_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "opens",
+             "body", "data", "parts")
+OPENS = ("identities", "wrench")
+"""The panel folders a preset may open at its start (``opens``)."""
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
 _BODY_KEYS = {
     "cube": ("shape", "origin", "size"),
@@ -164,6 +170,8 @@ class Preset:
     fixed_point_exact: tuple[Exact, ...] | None
     parts: tuple[Part, ...]
     path: Path
+    opens: str | None = None
+    """A folder of the panel opened at the start (one of :data:`OPENS`), or None."""
 
     def unit(self, quantity: str) -> str:
         """The unit of ``quantity`` (a key of ``units``), ``""`` when unitless."""
@@ -333,6 +341,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     reconstructed = None
     if "reconstructed" in doc:
         reconstructed = string(ctx, doc["reconstructed"], "reconstructed")
+    opens = choice(ctx, doc["opens"], OPENS, "opens") if "opens" in doc else None
 
     # ---- data
     data = table(ctx, require(ctx, doc, "data", ""), "data")
@@ -407,7 +416,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         points_exact=points_exact, velocities_exact=vecs["velocities"][1],
         accelerations_exact=vecs["accelerations"][1], moments_exact=vecs["moments"][1],
         fixed_point_exact=fixed_exact,
-        parts=tuple(parts), path=path,
+        parts=tuple(parts), path=path, opens=opens,
     )
 
 

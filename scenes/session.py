@@ -48,12 +48,23 @@ import numpy as np
 
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.forward import snap_to_rigid
+from kinematics.proofs import (
+    InertiaTrack,
+    inertia_along,
+    inertia_ellipsoid,
+    live_identities,
+    orthogonal_strain,
+    trace_form_diagnosis,
+    wrench_trace_check,
+)
 from kinematics.sweep import FrameSweep, frame_sweep
 from scenes import exact_jobs
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
+from scenes.ellipsoid_view import EllipsoidView
 from scenes.exercise_panel import ExerciseCallbacks
 from scenes.export import problem_json, solution_page
+from scenes.identities_panel import IdentitiesCallbacks, IdentitiesPanel, WrenchPanel
 from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
 from scenes.panel import Panel, PanelCallbacks
@@ -241,6 +252,23 @@ slider moves in whole degrees, the singular angles are not whole."""
 
 
 @dataclass(frozen=True)
+class _Strain:
+    """Replace the velocities by a non-rigid strain keeping tr(PṖᵀ) (Exercise 8.4)."""
+
+    epoch: int
+
+
+@dataclass(frozen=True)
+class _Ellipsoid:
+    on: bool
+
+
+FD_EVERY = 4
+"""The finite-difference check of J along a playing motion is computed at every 4th instant
+of the track (91 of 361: its text changes five times a second at ×1)."""
+
+
+@dataclass(frozen=True)
 class _Snap:
     undo: bool
     """False: snap to the nearest rigid motion; True: undo the last snap."""
@@ -313,6 +341,9 @@ class Session:
         self._snap_undo: tuple[State, list[Moved]] | None = None
         """The data before the last snap and how far it moved each vector (until the data
         change again)."""
+        self.show_ellipsoid = False
+        self._inertia_track: InertiaTrack | None = None
+        """J along the playing motion, every :data:`FD_EVERY`-th instant (Exercise 8.9)."""
         with self.lock:
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.view.present = present
@@ -342,6 +373,13 @@ class Session:
                 undo=lambda: self._put(("snap",), _Snap(True, self._epoch))),
                 order=self.panel.order_after_results(1 / 3))
             self.turned_frame = TurnedFrame(client.scene)
+            self.ellipsoid_view = EllipsoidView(client.scene)
+            self.identities_panel = IdentitiesPanel(client.gui, IdentitiesCallbacks(
+                strain=lambda: self._put(("strain",), _Strain(self._epoch)),
+                ellipsoid=lambda on: self._put(("ellipsoid",), _Ellipsoid(bool(on)))),
+                order=self.panel.order_after_results(1 / 6))
+            self.wrench_panel = WrenchPanel(client.gui,
+                                            order=self.panel.order_after_results(1 / 6))
             self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
@@ -553,6 +591,14 @@ class Session:
                     self._sweep_degrees = item.degrees
                 self._sweep_active = True
                 render = True
+                continue
+            if isinstance(item, _Ellipsoid):
+                self.show_ellipsoid = item.on
+                render = True
+                continue
+            if isinstance(item, _Strain):
+                if item.epoch == self._epoch and not self.solving and self._apply_strain():
+                    recompute = render = True
                 continue
             if isinstance(item, _Snap):
                 if item.epoch == self._epoch and not self.solving:
@@ -779,6 +825,13 @@ class Session:
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
+            # The identities answer proof parts: Explore only (demos open in it).
+            self.identities_panel.open_as(preset.opens == "identities",
+                                          preset.opens == "identities")
+            self.show_ellipsoid = self.identities_panel.ellipsoid_on
+            self.identities_panel.set_visible(not self.solving and not self.state.wrench)
+            self.wrench_panel.open_as(preset.opens == "wrench")
+            self.wrench_panel.set_visible(not self.solving and self.state.wrench)
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving
             self._sweep_for = self._sweep = None
@@ -885,6 +938,110 @@ class Session:
         self.sweep_panel.show(sweep, self._sweep_degrees, current=current)
         if self.view.scales is not None:
             self.turned_frame.show(axis, radians, self.view.scales.size)
+
+    # ---- the proof exercises' identities (8.4, 8.5, 8.9, 8.10) -----------------------------
+
+    def _identities_shown(self) -> bool:
+        return not self.solving and self.state is not None and not self.state.wrench
+
+    def _show_identities(self) -> None:
+        """Both sides of each identity for the data on screen (Explore only: they answer the
+        demos' proof parts), J's ellipsoid, and for moments D's condition (Exercise 8.10).
+        A few 3×3 products: done on every render; the panel sends only what changed."""
+        state, results = self.state, self.results
+        a = None if results is None else results.analysis
+        if state is None or results is None or self.solving:
+            self.ellipsoid_view.hide()
+            return
+        if state.wrench:
+            self.ellipsoid_view.hide()
+            self._show_wrench_trace()
+            return
+        if a is None:
+            self.identities_panel.show(None, False, results.error or "No result for these data.")
+            self.ellipsoid_view.hide()
+            return
+        accelerations = state.array("accelerations") if self.show_accelerations else None
+        try:
+            ids = live_identities(a.points, state.array("velocities"), accelerations,
+                                  a.omega, a.omega_dot if accelerations is not None else None)
+        except KinematicsError as exc:
+            self.identities_panel.show(None, False, f"No identities: {exc}.")
+        else:
+            self.identities_panel.show(ids, a.velocity.compatible)
+        if self.player is None or self._inertia_track is None:
+            self._show_ellipsoid(a.points)
+
+    def _show_ellipsoid(self, points: np.ndarray, rotation: np.ndarray | None = None,
+                        translation: np.ndarray | None = None) -> None:
+        if not self.show_ellipsoid or self.solving:
+            self.ellipsoid_view.hide()
+            return
+        try:
+            ell = inertia_ellipsoid(points)
+        except KinematicsError:
+            self.ellipsoid_view.hide()  # collinear: J singular, no bounded ellipsoid
+            return
+        if rotation is not None and translation is not None:
+            ell = ell.moved(rotation, translation)
+        self.ellipsoid_view.show(ell)
+
+    def _show_inertia_instant(self, track: Track, k: int) -> None:
+        """A frame of the playing motion: the finite-difference check of J̇ and J̈ at the
+        nearest computed instant before it, and J's ellipsoid moved with the body."""
+        fd = self._inertia_track
+        if fd is None or self.state is None:
+            return
+        j = min(len(fd.times) - 1, k // FD_EVERY)
+        self.identities_panel.show_motion(fd, j, float(fd.times[j]), self._time_unit())
+        if self.show_ellipsoid:
+            self._show_ellipsoid(self.state.points(), track.rotations[k], track.translations[k])
+
+    def _show_wrench_trace(self) -> None:
+        state, results = self.state, self.results
+        assert state is not None and results is not None
+        w = results.wrench
+        if w is None:
+            self.wrench_panel.show(None, None, None, None,
+                                   results.error or "No result for these data.")
+            return
+        if state.n != 3:
+            self.wrench_panel.show(None, None, None, None,
+                                   f"D is defined for exactly three points; these data have "
+                                   f"{state.n}.")
+            return
+        points, moments = state.points(), state.array("moments")
+        try:
+            diagnosis = trace_form_diagnosis(points)
+            check = (wrench_trace_check(points, moments, w.force)
+                     if w.force is not None and w.compatible else None)
+        except KinematicsError as exc:
+            self.wrench_panel.show(None, None, None, None, f"No diagnosis: {exc}.")
+            return
+        self.wrench_panel.show(diagnosis, check, w.force, w.force_trace.omega)
+
+    def _apply_strain(self) -> bool:
+        """The velocities replaced by ṗᵢ + S(pᵢ − c), tr(SR) = 0 (Exercise 8.4's
+        counterexample); True if the data changed."""
+        state = self.state
+        assert state is not None
+        velocities = state.array("velocities")
+        if velocities is None or state.wrench:
+            return False
+        try:
+            strained = orthogonal_strain(state.points(), velocities)
+        except KinematicsError:
+            return False
+        if self.player is not None:
+            self._stop_motion()
+        self._drop_snap()
+        new = state
+        for i, v in enumerate(strained):
+            new = new.with_entry(("velocities", i), VectorEntry(format_vector(v), v.copy(), None))
+            self.errors.pop(("velocities", i), None)
+        self.state = new
+        self._new_exact()  # strained floats: nothing exact to show
+        return True
 
     # ---- snap to the nearest rigid motion --------------------------------------------------
 
@@ -997,6 +1154,13 @@ class Session:
                 return False
             self.play_refusal = None
             self.player = Player(track, now, speed=self._play_speed)
+            self._inertia_track = None
+            if track.motion is not None and self._identities_shown():
+                try:
+                    self._inertia_track = inertia_along(
+                        track.motion, self.state.points(), track.times[::FD_EVERY])
+                except KinematicsError:
+                    self._inertia_track = None
             with self.client.atomic():
                 self.motion_view.show(
                     track, self.state.points(),
@@ -1016,9 +1180,11 @@ class Session:
             _TICKER.remove(self)
             return
         now = time.monotonic()
+        k = player.index(now)
         with self.client.atomic():
-            self.motion_view.move(player.index(now))
+            self.motion_view.move(k)
             self.motion_panel.show_time(player.time(now), player.track.span, self._time_unit())
+            self._show_inertia_instant(player.track, k)
         self.client.flush()
 
     def _stop_motion(self) -> None:
@@ -1026,6 +1192,8 @@ class Session:
         _TICKER.remove(self)
         self.player = None
         self.play_refusal = None
+        self._inertia_track = None
+        self.identities_panel.show_motion(None)
         self.motion_view.hide()
         self.view.handles_suspended = False
         self._show_motion_state()
@@ -1108,6 +1276,7 @@ class Session:
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
             self._show_sweep()
+            self._show_identities()
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()

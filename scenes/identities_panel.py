@@ -1,0 +1,221 @@
+"""The panel's "Identities (Exercises 8.4, 8.5, 8.9)" folder and the "Wrench: D's singularity
+(Exercise 8.10)" folder: the proof exercises' identities, both sides, live.
+
+GUI handles only: what they show comes in typed (:mod:`kinematics.proofs`) and is laid out by
+:mod:`scenes.proofs_html`; the student's actions go out through :class:`IdentitiesCallbacks`
+(viser's event loop, the student's own actions only). Each identity is its own HTML element,
+sent again only when its text changed (a drag that leaves an identity's decimals as they
+were sends nothing for it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from kinematics.proofs import IdentityCheck, InertiaTrack, LiveIdentities, TraceDiagnosis
+from scenes import fastprops
+from scenes.panel import set_value
+from scenes.proofs_html import (
+    finite_difference_html,
+    inertia_acceleration_html,
+    inertia_html,
+    inertia_rate_html,
+    missing_html,
+    omega_squared_html,
+    orthogonality_html,
+    trace_diagnosis_html,
+)
+from scenes.results_html import esc
+
+if TYPE_CHECKING:
+    import viser
+
+IDENTITIES_TITLE = "Identities (Exercises 8.4, 8.5, 8.9)"
+WRENCH_TITLE = "Wrench: D's singularity (Exercise 8.10)"
+STRAIN = "⤡ Strain the velocities (keeps tr(PṖᵀ))"
+INTRO_HTML = ('<p class="k8-help">Both sides of each identity for the data on screen, live '
+              "while you drag; the difference is measured relative to the data's own size "
+              "(so millimetres and metres agree). Play the motion (Motion folder) to compare "
+              "J̇ and J̈ with finite differences along it.</p>")
+WRENCH_INTRO = ('<p class="k8-help">Type the moments nₖ (force applied at Pₖ) or drag the '
+                "points: the trace form D f = −vect(M) fails where D is singular, the robust "
+                "form ½J f = −vect(MPᵀ) only for collinear points.</p>")
+KEYS = ("orthogonality", "omega_squared", "inertia", "inertia_rate", "inertia_acceleration")
+TITLES = {
+    "omega_squared": ("vect(Ω²P) = Ḋω", "Exercise 8.5"),
+    "inertia_rate": ("J̇ = RΩ − ΩR", "Exercise 8.9 (b)"),
+    "inertia_acceleration": ("J̈ = RΩ̇ − Ω̇R − Ω²R − RΩ² + 2ΩRΩ", "Exercise 8.9 (c)"),
+}
+
+
+@dataclass(frozen=True)
+class IdentitiesCallbacks:
+    strain: Callable[[], object]
+    """Replace the velocities by a non-rigid strain that keeps tr(PṖᵀ)."""
+    ellipsoid: Callable[[bool], object]
+    """Draw J's ellipsoid (or not)."""
+
+
+def _from_user(event: Any) -> bool:
+    return getattr(event, "client", None) is not None
+
+
+class _Html:
+    """An HTML element whose content is sent only when it changes."""
+
+    def __init__(self, gui: viser.GuiApi) -> None:
+        self.handle = gui.add_html("")
+        self.html = ""
+
+    def set(self, html: str) -> bool:
+        if html == self.html:
+            return False
+        fastprops.set_content(self.handle, html)
+        self.html = html
+        return True
+
+
+class IdentitiesPanel:
+    """The identities folder of one client's panel."""
+
+    def __init__(self, gui: viser.GuiApi, callbacks: IdentitiesCallbacks, *,
+                 order: float | None = None) -> None:
+        self.gui = gui
+        self.callbacks = callbacks
+        self.order = order
+        self.expanded = False
+        self.ellipsoid_on = False
+        self.sent = 0
+        """Elements whose content was sent (for tests: a drag sends only what changed)."""
+        self._build()
+
+    def _build(self) -> None:
+        gui = self.gui
+        self.folder = gui.add_folder(IDENTITIES_TITLE, expand_by_default=self.expanded,
+                                     order=self.order)
+        with self.folder:
+            gui.add_html(INTRO_HTML)
+            self.blocks = {key: _Html(gui) for key in KEYS}
+            self.motion = _Html(gui)
+            self.strain = gui.add_button(
+                STRAIN, hint="Adds S(pᵢ − c), S symmetric with tr(SR) = 0: lengths change, "
+                             "tr(PṖᵀ) does not (Exercise 8.4: necessary, not sufficient)")
+            self.strain.on_click(self._on_strain)
+            self.ellipsoid = gui.add_checkbox(
+                "Draw J's ellipsoid", initial_value=self.ellipsoid_on,
+                hint="xᵀJx = const about C: long where the moment of inertia is small")
+            self.ellipsoid.on_update(self._on_ellipsoid)
+
+    async def _on_strain(self, event: Any) -> None:
+        if _from_user(event):
+            self.callbacks.strain()
+
+    async def _on_ellipsoid(self, event: Any) -> None:
+        if _from_user(event):
+            self.ellipsoid_on = bool(self.ellipsoid.value)
+            self.callbacks.ellipsoid(self.ellipsoid_on)
+
+    def open_as(self, expanded: bool, ellipsoid: bool) -> None:
+        """A new preset: the folder open (or closed) as it asks, J's ellipsoid drawn or not.
+        viser opens a folder only when it is created: it is made again when that changes."""
+        if expanded != self.expanded:
+            self.expanded = expanded
+            self.ellipsoid_on = ellipsoid
+            visible = self.folder.visible
+            self.folder.remove()
+            self._build()
+            if not visible:
+                self.folder.visible = False
+        elif ellipsoid != self.ellipsoid_on:
+            self.ellipsoid_on = ellipsoid
+            set_value(self.ellipsoid, ellipsoid)  # its callback ignores the server's changes
+
+    def set_visible(self, on: bool) -> None:
+        if self.folder.visible != on:
+            self.folder.visible = on
+        if not on:  # nothing of it stays in the page (Solve mode: it may answer a part)
+            self.clear()
+
+    def clear(self) -> None:
+        for block in (*self.blocks.values(), self.motion):
+            self.sent += block.set("")
+
+    def show(self, ids: LiveIdentities | None, rigid: bool, reason: str = "") -> None:
+        """The identities of the data on screen (None: none, ``reason`` says why)."""
+        if ids is None:
+            html = {key: "" for key in KEYS}
+            html["orthogonality"] = (f'<p class="k8-help">{esc(reason)}</p>' if reason else "")
+        else:
+            html = {
+                "orthogonality": (orthogonality_html(ids.orthogonality, rigid)
+                                  if ids.orthogonality is not None else ""),
+                "omega_squared": self._or_missing("omega_squared", ids.omega_squared, ids,
+                                                  omega_squared_html),
+                "inertia": inertia_html(ids.inertia) if ids.inertia is not None else "",
+                "inertia_rate": self._or_missing("inertia_rate", ids.inertia_rate, ids,
+                                                 inertia_rate_html),
+                "inertia_acceleration": self._or_missing(
+                    "inertia_acceleration", ids.inertia_acceleration, ids,
+                    inertia_acceleration_html),
+            }
+        for key in KEYS:
+            self.sent += self.blocks[key].set(html[key])
+
+    @staticmethod
+    def _or_missing(key: str, check: IdentityCheck | None, ids: LiveIdentities,
+                    layout: Callable[[IdentityCheck], str]) -> str:
+        if check is not None:
+            return layout(check)
+        title, where = TITLES[key]
+        return missing_html(title, where, ids.reasons.get(key, "not available"))
+
+    def show_motion(self, track: InertiaTrack | None, k: int = 0, t: float = 0.0,
+                    unit: str = "") -> None:
+        """The finite-difference check at instant ``k`` of the playing motion (None: not
+        playing: nothing)."""
+        html = "" if track is None else finite_difference_html(track, k, t, unit)
+        self.sent += self.motion.set(html)
+
+
+class WrenchPanel:
+    """The Exercise 8.10 folder of one client's panel (wrench data only)."""
+
+    def __init__(self, gui: viser.GuiApi, *, order: float | None = None) -> None:
+        self.gui = gui
+        self.order = order
+        self.expanded = False
+        self._build()
+
+    def _build(self) -> None:
+        self.folder = self.gui.add_folder(WRENCH_TITLE, expand_by_default=self.expanded,
+                                          order=self.order)
+        with self.folder:
+            self.gui.add_html(WRENCH_INTRO)
+            self.status = _Html(self.gui)
+
+    def open_as(self, expanded: bool) -> None:
+        if expanded != self.expanded:
+            self.expanded = expanded
+            visible = self.folder.visible
+            self.folder.remove()
+            self._build()
+            if not visible:
+                self.folder.visible = False
+
+    def set_visible(self, on: bool) -> None:
+        if self.folder.visible != on:
+            self.folder.visible = on
+        if not on:
+            self.status.set("")
+
+    def show(self, diagnosis: TraceDiagnosis | None, check: IdentityCheck | None,
+             force: np.ndarray | None, force_trace: np.ndarray | None,
+             reason: str = "") -> None:
+        if diagnosis is None:
+            self.status.set(f'<p class="k8-help">{esc(reason)}</p>' if reason else "")
+            return
+        self.status.set(trace_diagnosis_html(diagnosis, check, force, force_trace))
