@@ -58,6 +58,8 @@ class IdentitiesCallbacks:
     """Replace the velocities by a non-rigid strain that keeps tr(PṖᵀ)."""
     ellipsoid: Callable[[bool], object]
     """Draw J's ellipsoid (or not)."""
+    along: Callable[[bool], object]
+    """Compare J̇ and J̈ with finite differences while the motion plays (or not)."""
 
 
 def _from_user(event: Any) -> bool:
@@ -89,6 +91,7 @@ class IdentitiesPanel:
         self.order = order
         self.expanded = False
         self.ellipsoid_on = False
+        self.along_on = False
         self.sent = 0
         """Elements whose content was sent (for tests: a drag sends only what changed)."""
         self._build()
@@ -109,6 +112,10 @@ class IdentitiesPanel:
                 "Draw J's ellipsoid", initial_value=self.ellipsoid_on,
                 hint="xᵀJx = const about C: long where the moment of inertia is small")
             self.ellipsoid.on_update(self._on_ellipsoid)
+            self.along = gui.add_checkbox(
+                "Check J̇, J̈ while the motion plays", initial_value=self.along_on,
+                hint="Central differences of J along the integrated motion (Motion folder)")
+            self.along.on_update(self._on_along)
 
     async def _on_strain(self, event: Any) -> None:
         if _from_user(event):
@@ -119,20 +126,29 @@ class IdentitiesPanel:
             self.ellipsoid_on = bool(self.ellipsoid.value)
             self.callbacks.ellipsoid(self.ellipsoid_on)
 
-    def open_as(self, expanded: bool, ellipsoid: bool) -> None:
-        """A new preset: the folder open (or closed) as it asks, J's ellipsoid drawn or not.
-        viser opens a folder only when it is created: it is made again when that changes."""
+    async def _on_along(self, event: Any) -> None:
+        if _from_user(event):
+            self.along_on = bool(self.along.value)
+            self.callbacks.along(self.along_on)
+
+    def open_as(self, expanded: bool) -> None:
+        """A new preset: the folder open (or closed) as it asks, and with it J's ellipsoid
+        and the check along the motion on (or off). viser opens a folder only when it is
+        created: it is made again when that changes."""
         if expanded != self.expanded:
-            self.expanded = expanded
-            self.ellipsoid_on = ellipsoid
+            self.expanded = self.ellipsoid_on = self.along_on = expanded
             visible = self.folder.visible
             self.folder.remove()
             self._build()
             if not visible:
                 self.folder.visible = False
-        elif ellipsoid != self.ellipsoid_on:
-            self.ellipsoid_on = ellipsoid
-            set_value(self.ellipsoid, ellipsoid)  # its callback ignores the server's changes
+            return
+        if expanded != self.ellipsoid_on:
+            self.ellipsoid_on = expanded
+            set_value(self.ellipsoid, expanded)  # its callback ignores the server's changes
+        if expanded != self.along_on:
+            self.along_on = expanded
+            set_value(self.along, expanded)
 
     def set_visible(self, on: bool) -> None:
         if self.folder.visible != on:

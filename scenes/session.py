@@ -259,7 +259,9 @@ class _Strain:
 
 
 @dataclass(frozen=True)
-class _Ellipsoid:
+class _Toggle:
+    what: str
+    """"ellipsoid" (J's ellipsoid drawn) or "along" (J̇, J̈ checked while playing)."""
     on: bool
 
 
@@ -342,6 +344,9 @@ class Session:
         """The data before the last snap and how far it moved each vector (until the data
         change again)."""
         self.show_ellipsoid = False
+        self.check_along = False
+        """Compare J̇, J̈ with finite differences while the motion plays (costs a panel
+        update every few frames: off unless asked for, or the preset opens the identities)."""
         self._inertia_track: InertiaTrack | None = None
         """J along the playing motion, every :data:`FD_EVERY`-th instant (Exercise 8.9)."""
         with self.lock:
@@ -376,7 +381,8 @@ class Session:
             self.ellipsoid_view = EllipsoidView(client.scene)
             self.identities_panel = IdentitiesPanel(client.gui, IdentitiesCallbacks(
                 strain=lambda: self._put(("strain",), _Strain(self._epoch)),
-                ellipsoid=lambda on: self._put(("ellipsoid",), _Ellipsoid(bool(on)))),
+                ellipsoid=lambda on: self._put(("ellipsoid",), _Toggle("ellipsoid", bool(on))),
+                along=lambda on: self._put(("along",), _Toggle("along", bool(on)))),
                 order=self.panel.order_after_results(1 / 6))
             self.wrench_panel = WrenchPanel(client.gui,
                                             order=self.panel.order_after_results(1 / 6))
@@ -592,9 +598,13 @@ class Session:
                 self._sweep_active = True
                 render = True
                 continue
-            if isinstance(item, _Ellipsoid):
-                self.show_ellipsoid = item.on
-                render = True
+            if isinstance(item, _Toggle):
+                if item.what == "ellipsoid":
+                    self.show_ellipsoid = item.on
+                    render = True
+                else:
+                    self.check_along = item.on
+                    self._start_inertia_track()
                 continue
             if isinstance(item, _Strain):
                 if item.epoch == self._epoch and not self.solving and self._apply_strain():
@@ -826,9 +836,9 @@ class Session:
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
             # The identities answer proof parts: Explore only (demos open in it).
-            self.identities_panel.open_as(preset.opens == "identities",
-                                          preset.opens == "identities")
+            self.identities_panel.open_as(preset.opens == "identities")
             self.show_ellipsoid = self.identities_panel.ellipsoid_on
+            self.check_along = self.identities_panel.along_on
             self.identities_panel.set_visible(not self.solving and not self.state.wrench)
             self.wrench_panel.open_as(preset.opens == "wrench")
             self.wrench_panel.set_visible(not self.solving and self.state.wrench)
@@ -985,6 +995,23 @@ class Session:
         if rotation is not None and translation is not None:
             ell = ell.moved(rotation, translation)
         self.ellipsoid_view.show(ell)
+
+    def _start_inertia_track(self) -> None:
+        """J along the playing motion, when asked for (none: the panel's block is empty)."""
+        player, state = self.player, self.state
+        self._inertia_track = None
+        if (player is not None and state is not None and self.check_along
+                and player.track.motion is not None and self._identities_shown()):
+            try:
+                self._inertia_track = inertia_along(
+                    player.track.motion, state.points(), player.track.times[::FD_EVERY])
+            except KinematicsError:
+                self._inertia_track = None
+        if self._inertia_track is None:
+            self.identities_panel.show_motion(None)
+        elif player is not None:
+            self._show_inertia_instant(player.track, player.index(time.monotonic()))
+        self.client.flush()
 
     def _show_inertia_instant(self, track: Track, k: int) -> None:
         """A frame of the playing motion: the finite-difference check of J̇ and J̈ at the
@@ -1154,13 +1181,7 @@ class Session:
                 return False
             self.play_refusal = None
             self.player = Player(track, now, speed=self._play_speed)
-            self._inertia_track = None
-            if track.motion is not None and self._identities_shown():
-                try:
-                    self._inertia_track = inertia_along(
-                        track.motion, self.state.points(), track.times[::FD_EVERY])
-                except KinematicsError:
-                    self._inertia_track = None
+            self._start_inertia_track()
             with self.client.atomic():
                 self.motion_view.show(
                     track, self.state.points(),

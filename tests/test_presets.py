@@ -38,7 +38,8 @@ REQUIRED_IDS = {
     "example-8.2.1a", "example-8.2.1b", "example-8.2.1c", "example-8.2.2", "example-8.3.1",
     "example-8.3.2", "exercise-8.1", "exercise-8.2", "exercise-8.7", "exercise-8.8",
     "exercise-8.11", "exercise-8.13", "demo-8.3-collinear", "demo-8.3-converse",
-    "demo-8.12-rotated-frame", "demo-8.6-spherical",
+    "demo-8.12-rotated-frame", "demo-8.6-spherical", "demo-8.4-orthogonality",
+    "demo-8.5-omega-squared", "demo-8.9-inertia", "demo-8.10-wrench",
 }
 
 TOL = 1e-12
@@ -298,6 +299,8 @@ def test_expected_values_agree_with_analyze(p: Preset):
                 continue
             if part.answer in ("compatible", "incompatible"):
                 assert w.compatible == part.compatible, what
+            elif part.answer == "trace_singular":
+                assert w.force_trace.singular == part.expected, what
             elif part.answer == "force":
                 _close(w.force, part.expected_value, what)
             elif part.answer == "min_moment":
