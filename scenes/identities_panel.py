@@ -131,21 +131,22 @@ class IdentitiesPanel:
             self.along_on = bool(self.along.value)
             self.callbacks.along(self.along_on)
 
-    def open_as(self, expanded: bool) -> None:
-        """A new preset: the folder open (or closed) as it asks, and with it J's ellipsoid
-        and the check along the motion on (or off). viser opens a folder only when it is
-        created: it is made again when that changes."""
+    def open_as(self, expanded: bool, *, ellipsoid: bool = False) -> None:
+        """A new preset: the folder open (or closed) as it asks, and with it the check along
+        the motion on (or off); J's ellipsoid drawn or not. viser opens a folder only when it
+        is created: it is made again when that changes."""
         if expanded != self.expanded:
-            self.expanded = self.ellipsoid_on = self.along_on = expanded
+            self.expanded = self.along_on = expanded
+            self.ellipsoid_on = ellipsoid
             visible = self.folder.visible
             self.folder.remove()
             self._build()
             if not visible:
                 self.folder.visible = False
             return
-        if expanded != self.ellipsoid_on:
-            self.ellipsoid_on = expanded
-            set_value(self.ellipsoid, expanded)  # its callback ignores the server's changes
+        if ellipsoid != self.ellipsoid_on:
+            self.ellipsoid_on = ellipsoid
+            set_value(self.ellipsoid, ellipsoid)  # its callback ignores the server's changes
         if expanded != self.along_on:
             self.along_on = expanded
             set_value(self.along, expanded)

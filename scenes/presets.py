@@ -20,8 +20,9 @@ File format (every table and field; unknown fields are refused, to catch typos):
     reconstructed = "..."        # optional: what was reconstructed (figures not in the text)
     opens = "identities"         # optional: a folder of the panel opened at the start, one
                                  # of OPENS: identities (Exercises 8.4, 8.5, 8.9: both sides
-                                 # of each identity, live) | wrench (Exercise 8.10: D's
-                                 # singularity for a wrench, both forms)
+                                 # of each identity, live) | inertia (the same, with J's
+                                 # ellipsoid drawn) | wrench (Exercise 8.10: D's singularity
+                                 # for a wrench, both forms)
 
     [body]                       # the picture the points belong to (scenes.bodies)
     shape = "cube"               # cube: origin, size | plate: vertices (3), thickness (optional,
@@ -123,7 +124,7 @@ UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
 
 _TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "opens",
              "body", "data", "parts")
-OPENS = ("identities", "wrench")
+OPENS = ("identities", "inertia", "wrench")
 """The panel folders a preset may open at its start (``opens``)."""
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
 _BODY_KEYS = {

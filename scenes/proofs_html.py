@@ -54,8 +54,9 @@ def identity_html(title: str, where: str, lhs_name: str, rhs_name: str,
                   check: IdentityCheck, note: str = "") -> str:
     """One identity: its title and equation, both sides, the verdict."""
     scale = check.scale
-    rows = (f"<tr><th>{lhs_name}</th><td>{_side(check.lhs, scale)}</td></tr>"
-            f"<tr><th>{rhs_name}</th><td>{_side(check.rhs, scale)}</td></tr>")
+    rows = f"<tr><th>{lhs_name}</th><td>{_side(check.lhs, scale)}</td></tr>"
+    if rhs_name != "0":  # a side that is the constant 0 needs no row of its own
+        rows += f"<tr><th>{rhs_name}</th><td>{_side(check.rhs, scale)}</td></tr>"
     words = "holds" if check.holds else "fails"
     detail = (f' <span class="residual">relative difference {_relative(check.relative)} '
               f"(tolerance {esc(f'{check.tolerance:.0e}'.replace('-', '−'))})</span>")
@@ -164,8 +165,9 @@ def trace_diagnosis_html(d: TraceDiagnosis, check: IdentityCheck | None,
     rows += (f"<tr><th>f, robust form<br><small>½J f = −vect(MPᵀ)</small></th>"
              f"<td>{robust}</td></tr>"
              f"<tr><th>f, trace form<br><small>D f = −vect(M)</small></th><td>{trace}</td></tr>")
-    verdict = verdict_html(not d.singular and d.kind is not TraceKind.COLLINEAR,
-                           esc(TRACE_WORDS[d.kind]))
+    # ✔ regular; ⚠ singular D while J answers (a formulation singularity); ✖ collinear
+    ok = {TraceKind.REGULAR: True, TraceKind.COLLINEAR: False}.get(d.kind)
+    verdict = verdict_html(ok, esc(TRACE_WORDS[d.kind]))
     if d.singular and force is not None:
         verdict += ('<p class="k8-help">✔ The robust form still answers: J = tr(R)1 − R is '
                     "singular only for collinear points.</p>")

@@ -836,7 +836,8 @@ class Session:
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
             # The identities answer proof parts: Explore only (demos open in it).
-            self.identities_panel.open_as(preset.opens == "identities")
+            self.identities_panel.open_as(preset.opens in ("identities", "inertia"),
+                                          ellipsoid=preset.opens == "inertia")
             self.show_ellipsoid = self.identities_panel.ellipsoid_on
             self.check_along = self.identities_panel.along_on
             self.identities_panel.set_visible(not self.solving and not self.state.wrench)

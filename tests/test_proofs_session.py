@@ -151,3 +151,31 @@ def test_nothing_of_the_identities_in_solve_mode(server: viser.ViserServer) -> N
             else:
                 assert s.identities_panel.folder.visible
                 assert "holds" in blocks(s)["orthogonality"]
+
+
+def test_only_the_inertia_demo_draws_the_ellipsoid_from_the_start(
+        server: viser.ViserServer) -> None:
+    with make_session(server, "demo-8.4-orthogonality") as s:
+        assert s.identities_panel.expanded and not s.ellipsoid_view.shown
+        s.load_preset("demo-8.9-inertia")
+        assert s.wait_idle()
+        assert s.identities_panel.expanded and s.ellipsoid_view.shown
+        assert s.identities_panel.ellipsoid.value
+        s.load_preset("example-8.2.1c")  # opens nothing: folder closed, ellipsoid off
+        assert s.wait_idle()
+        assert not s.identities_panel.expanded and not s.ellipsoid_view.shown
+        assert s.identities_panel.folder.visible  # still there, closed
+
+
+def test_a_bad_opens_field_is_named(tmp_path) -> None:
+    import pytest
+
+    from scenes.presets import PRESETS_DIR, PresetError, load_preset
+
+    src = (PRESETS_DIR / "demo-8.4-orthogonality.toml").read_text(encoding="utf-8")
+    bad = tmp_path / "demo-8.4-orthogonality.toml"
+    bad.write_text(src.replace('opens = "identities"', 'opens = "everything"'),
+                   encoding="utf-8")
+    with pytest.raises(PresetError, match=r"opens.*identities, inertia, wrench"):
+        load_preset(bad)
+
