@@ -467,32 +467,74 @@ class LiveIdentities:
     """Key (``"omega_squared"``, ``"inertia_rate"``, …) → why it is missing."""
 
 
+def _cpm3(w: np.ndarray) -> np.ndarray:
+    x, y, z = float(w[0]), float(w[1]), float(w[2])
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def _vect3(A: np.ndarray) -> np.ndarray:
+    return 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+
+
+def _j3(R: np.ndarray) -> np.ndarray:
+    return (R[0, 0] + R[1, 1] + R[2, 2]) * np.eye(3) - R
+
+
 def live_identities(points: object, velocities: object, accelerations: object | None,
                     omega: object | None, omega_dot: object | None) -> LiveIdentities:
     """:func:`orthogonality_check` (8.16), :func:`omega_squared_check` (Exercise 8.5, three
     points), :func:`inertia_check`, :func:`inertia_rate_check` and
     :func:`inertia_acceleration_check` (Exercise 8.9) for the data and their ω, ω̇ (None when
-    not determined or not given). Cheap (a few 3×3 products): computed on every drag."""
+    not determined or not given), the same numbers as those functions give, with P, Ṗ, P̈, R
+    and Ω formed once: computed on every drag of a demo (about 0.3 ms)."""
     p = as_point_array(points, "points")
     v = _same_shape(p, velocities, "velocities")
+    a = None if accelerations is None else _same_shape(p, accelerations, "accelerations")
+    w = None if omega is None else as_vector(omega, "omega")
+    wd = None if omega_dot is None else as_vector(omega_dot, "omega_dot")
+    n = p.shape[0]
+    P = (p - p.mean(axis=0)).T
+    Pd = (v - v.mean(axis=0)).T
+    nP, nPd = _fro(P), _fro(Pd)
+    bP, bPd = _beta(p, P), _beta(v, Pd)
+    R = P @ P.T
     reasons: dict[str, str] = {}
-    no_omega = "ω is not determined (collinear points)"
+    orth = _check("8.16", np.asarray(float(np.sum(P * Pd))), np.asarray(0.0), nP * nPd,
+                  4.0 * (bP + bPd) + 8.0 * EPS)
+    definition = np.zeros((3, 3))
+    for r in P.T:
+        definition += float(r @ r) * np.eye(3) - np.outer(r, r)
+    inertia = _check("Exercise 8.9 (a)", definition, _j3(R), float(np.trace(R)), 32.0 * EPS)
     omega_sq = rate = acc = None
-    if omega is None:
+    no_omega = "ω is not determined (collinear points)"
+    if w is None:
         reasons["omega_squared"] = reasons["inertia_rate"] = no_omega
-    elif p.shape[0] != 3:
-        reasons["omega_squared"] = (f"D, and so Ḋ, is defined for exactly three points; these "
-                                    f"data have {p.shape[0]}")
     else:
-        omega_sq = omega_squared_check(p, v, omega)
-    if omega is not None:
-        rate = inertia_rate_check(p, v, omega)
-    if accelerations is None:
+        W = _cpm3(w)
+        nw = float(np.sqrt(w @ w))
+        if n != 3:
+            reasons["omega_squared"] = (f"D, and so Ḋ, is defined for exactly three points; "
+                                        f"these data have {n}")
+        else:
+            rhs = 0.5 * (float(np.trace(Pd)) * w - Pd @ w)
+            omega_sq = _check("Exercise 8.5", _vect3(W @ (W @ P)), rhs, nw * nw * nP,
+                              8.0 * (bP + bPd) + 16.0 * EPS)
+        Rd = Pd @ P.T
+        rate = _check("Exercise 8.9 (b)", R @ W - W @ R, _j3(Rd + Rd.T), 2.0 * _fro(R) * nw,
+                      8.0 * (bP + bPd) + 16.0 * EPS)
+    if a is None:
         reasons["inertia_acceleration"] = ("no accelerations shown: show them (or give them in "
                                            "the preset) to check J̈")
-    elif omega is None or omega_dot is None:
+    elif w is None or wd is None:
         reasons["inertia_acceleration"] = "ω or ω̇ is not determined (collinear points)"
     else:
-        acc = inertia_acceleration_check(p, v, accelerations, omega, omega_dot)
-    return LiveIdentities(orthogonality_check(p, v), omega_sq, inertia_check(p), rate, acc,
-                          reasons)
+        Pdd = (a - a.mean(axis=0)).T
+        W, Wd = _cpm3(w), _cpm3(wd)
+        W2 = W @ W
+        formula = R @ Wd - Wd @ R - W2 @ R - R @ W2 + 2.0 * W @ R @ W
+        Rdd = Pdd @ P.T
+        from_data = _j3(Rdd + Rdd.T + 2.0 * Pd @ Pd.T)
+        acc = _check("Exercise 8.9 (c)", formula, from_data,
+                     _fro(R) * (6.0 * float(w @ w) + 2.0 * float(np.sqrt(wd @ wd))),
+                     16.0 * (bP + bPd + _beta(a, Pdd)) + 32.0 * EPS)
+    return LiveIdentities(orth, omega_sq, inertia, rate, acc, reasons)

@@ -60,6 +60,8 @@ class IdentitiesCallbacks:
     """Draw J's ellipsoid (or not)."""
     along: Callable[[bool], object]
     """Compare J̇ and J̈ with finite differences while the motion plays (or not)."""
+    live: Callable[[bool], object]
+    """Compute and show the identities on every change of the data (or not)."""
 
 
 def _from_user(event: Any) -> bool:
@@ -92,6 +94,7 @@ class IdentitiesPanel:
         self.expanded = False
         self.ellipsoid_on = False
         self.along_on = False
+        self.live_on = False
         self.sent = 0
         """Elements whose content was sent (for tests: a drag sends only what changed)."""
         self._build()
@@ -102,7 +105,13 @@ class IdentitiesPanel:
                                      order=self.order)
         with self.folder:
             gui.add_html(INTRO_HTML)
+            self.live = gui.add_checkbox(
+                "Show the identities live", initial_value=self.live_on,
+                hint="Both sides of each identity, computed again on every drag")
+            self.live.on_update(self._on_live)
             self.blocks = {key: _Html(gui) for key in KEYS}
+            self._laid: dict[str, tuple[object, ...]] = {}
+            """What each block was laid out for (the same numbers: not laid out again)."""
             self.motion = _Html(gui)
             self.strain = gui.add_button(
                 STRAIN, hint="Adds S(pᵢ − c), S symmetric with tr(SR) = 0: lengths change, "
@@ -126,6 +135,11 @@ class IdentitiesPanel:
             self.ellipsoid_on = bool(self.ellipsoid.value)
             self.callbacks.ellipsoid(self.ellipsoid_on)
 
+    async def _on_live(self, event: Any) -> None:
+        if _from_user(event):
+            self.live_on = bool(self.live.value)
+            self.callbacks.live(self.live_on)
+
     async def _on_along(self, event: Any) -> None:
         if _from_user(event):
             self.along_on = bool(self.along.value)
@@ -136,7 +150,7 @@ class IdentitiesPanel:
         the motion on (or off); J's ellipsoid drawn or not. viser opens a folder only when it
         is created: it is made again when that changes."""
         if expanded != self.expanded:
-            self.expanded = self.along_on = expanded
+            self.expanded = self.along_on = self.live_on = expanded
             self.ellipsoid_on = ellipsoid
             visible = self.folder.visible
             self.folder.remove()
@@ -150,6 +164,9 @@ class IdentitiesPanel:
         if expanded != self.along_on:
             self.along_on = expanded
             set_value(self.along, expanded)
+        if expanded != self.live_on:
+            self.live_on = expanded
+            set_value(self.live, expanded)
 
     def set_visible(self, on: bool) -> None:
         if self.folder.visible != on:
@@ -158,37 +175,41 @@ class IdentitiesPanel:
             self.clear()
 
     def clear(self) -> None:
+        self._laid.clear()
         for block in (*self.blocks.values(), self.motion):
             self.sent += block.set("")
 
     def show(self, ids: LiveIdentities | None, rigid: bool, reason: str = "") -> None:
-        """The identities of the data on screen (None: none, ``reason`` says why)."""
+        """The identities of the data on screen (None: none, ``reason`` says why). A block
+        whose numbers did not change is neither laid out nor sent again."""
         if ids is None:
-            html = {key: "" for key in KEYS}
-            html["orthogonality"] = (f'<p class="k8-help">{esc(reason)}</p>' if reason else "")
-        else:
-            html = {
-                "orthogonality": (orthogonality_html(ids.orthogonality, rigid)
-                                  if ids.orthogonality is not None else ""),
-                "omega_squared": self._or_missing("omega_squared", ids.omega_squared, ids,
-                                                  omega_squared_html),
-                "inertia": inertia_html(ids.inertia) if ids.inertia is not None else "",
-                "inertia_rate": self._or_missing("inertia_rate", ids.inertia_rate, ids,
-                                                 inertia_rate_html),
-                "inertia_acceleration": self._or_missing(
-                    "inertia_acceleration", ids.inertia_acceleration, ids,
-                    inertia_acceleration_html),
-            }
+            self._laid.clear()
+            self.sent += self.blocks["orthogonality"].set(
+                f'<p class="k8-help">{esc(reason)}</p>' if reason else "")
+            for key in KEYS[1:]:
+                self.sent += self.blocks[key].set("")
+            return
+        layouts: dict[str, Callable[[IdentityCheck], str]] = {
+            "orthogonality": lambda c: orthogonality_html(c, rigid),
+            "omega_squared": omega_squared_html, "inertia": inertia_html,
+            "inertia_rate": inertia_rate_html,
+            "inertia_acceleration": inertia_acceleration_html}
         for key in KEYS:
-            self.sent += self.blocks[key].set(html[key])
-
-    @staticmethod
-    def _or_missing(key: str, check: IdentityCheck | None, ids: LiveIdentities,
-                    layout: Callable[[IdentityCheck], str]) -> str:
-        if check is not None:
-            return layout(check)
-        title, where = TITLES[key]
-        return missing_html(title, where, ids.reasons.get(key, "not available"))
+            check: IdentityCheck | None = getattr(ids, key)
+            laid = (None if check is None else
+                    (check.lhs.tobytes(), check.rhs.tobytes(), check.scale, check.tolerance),
+                    rigid if key == "orthogonality" else None, ids.reasons.get(key))
+            if self._laid.get(key) == laid:
+                continue
+            self._laid[key] = laid
+            if check is not None:
+                html = layouts[key](check)
+            elif key in TITLES:
+                title, where = TITLES[key]
+                html = missing_html(title, where, ids.reasons.get(key, "not available"))
+            else:
+                html = ""
+            self.sent += self.blocks[key].set(html)
 
     def show_motion(self, track: InertiaTrack | None, k: int = 0, t: float = 0.0,
                     unit: str = "") -> None:

@@ -49,6 +49,7 @@ import numpy as np
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.forward import snap_to_rigid
 from kinematics.proofs import (
+    InertiaEllipsoid,
     InertiaTrack,
     inertia_along,
     inertia_ellipsoid,
@@ -265,6 +266,9 @@ class _Toggle:
     on: bool
 
 
+LIVE_OFF = ("Tick “Show the identities live” to see both sides of each identity for the "
+            "data on screen.")
+
 FD_EVERY = 4
 """The finite-difference check of J along a playing motion is computed at every 4th instant
 of the track (91 of 361: its text changes five times a second at ×1)."""
@@ -345,6 +349,11 @@ class Session:
         change again)."""
         self.show_ellipsoid = False
         self.check_along = False
+        self.identities_live = False
+        self._ellipsoid_for: tuple[bytes, InertiaEllipsoid | None] | None = None
+        """J's ellipsoid of the points (by their bytes): a velocity drag does not redo it."""
+        """Compute the identities on every render (the preset opens their folder, or the
+        student asked: a closed folder costs a drag nothing)."""
         """Compare J̇, J̈ with finite differences while the motion plays (costs a panel
         update every few frames: off unless asked for, or the preset opens the identities)."""
         self._inertia_track: InertiaTrack | None = None
@@ -382,7 +391,8 @@ class Session:
             self.identities_panel = IdentitiesPanel(client.gui, IdentitiesCallbacks(
                 strain=lambda: self._put(("strain",), _Strain(self._epoch)),
                 ellipsoid=lambda on: self._put(("ellipsoid",), _Toggle("ellipsoid", bool(on))),
-                along=lambda on: self._put(("along",), _Toggle("along", bool(on)))),
+                along=lambda on: self._put(("along",), _Toggle("along", bool(on))),
+                live=lambda on: self._put(("live",), _Toggle("live", bool(on)))),
                 order=self.panel.order_after_results(1 / 6))
             self.wrench_panel = WrenchPanel(client.gui,
                                             order=self.panel.order_after_results(1 / 6))
@@ -601,6 +611,9 @@ class Session:
             if isinstance(item, _Toggle):
                 if item.what == "ellipsoid":
                     self.show_ellipsoid = item.on
+                    render = True
+                elif item.what == "live":
+                    self.identities_live = item.on
                     render = True
                 else:
                     self.check_along = item.on
@@ -840,6 +853,7 @@ class Session:
                                           ellipsoid=preset.opens == "inertia")
             self.show_ellipsoid = self.identities_panel.ellipsoid_on
             self.check_along = self.identities_panel.along_on
+            self.identities_live = self.identities_panel.live_on
             self.identities_panel.set_visible(not self.solving and not self.state.wrench)
             self.wrench_panel.open_as(preset.opens == "wrench")
             self.wrench_panel.set_visible(not self.solving and self.state.wrench)
@@ -972,6 +986,11 @@ class Session:
             self.identities_panel.show(None, False, results.error or "No result for these data.")
             self.ellipsoid_view.hide()
             return
+        if self.player is None or self._inertia_track is None:
+            self._show_ellipsoid(a.points)
+        if not self.identities_live:
+            self.identities_panel.show(None, False, LIVE_OFF)
+            return
         accelerations = state.array("accelerations") if self.show_accelerations else None
         try:
             ids = live_identities(a.points, state.array("velocities"), accelerations,
@@ -980,18 +999,21 @@ class Session:
             self.identities_panel.show(None, False, f"No identities: {exc}.")
         else:
             self.identities_panel.show(ids, a.velocity.compatible)
-        if self.player is None or self._inertia_track is None:
-            self._show_ellipsoid(a.points)
 
     def _show_ellipsoid(self, points: np.ndarray, rotation: np.ndarray | None = None,
                         translation: np.ndarray | None = None) -> None:
         if not self.show_ellipsoid or self.solving:
             self.ellipsoid_view.hide()
             return
-        try:
-            ell = inertia_ellipsoid(points)
-        except KinematicsError:
-            self.ellipsoid_view.hide()  # collinear: J singular, no bounded ellipsoid
+        key = points.tobytes()
+        if self._ellipsoid_for is None or self._ellipsoid_for[0] != key:
+            try:
+                self._ellipsoid_for = (key, inertia_ellipsoid(points))
+            except KinematicsError:  # collinear: J singular, no bounded ellipsoid
+                self._ellipsoid_for = (key, None)
+        ell = self._ellipsoid_for[1]
+        if ell is None:
+            self.ellipsoid_view.hide()
             return
         if rotation is not None and translation is not None:
             ell = ell.moved(rotation, translation)

@@ -150,6 +150,10 @@ def test_nothing_of_the_identities_in_solve_mode(server: viser.ViserServer) -> N
                 assert s.wrench_panel.folder.visible and s.wrench_panel.status.html
             else:
                 assert s.identities_panel.folder.visible
+                # a preset that does not open the folder computes nothing until asked
+                assert "Show the identities live" in blocks(s)["orthogonality"]
+                s.identities_panel.callbacks.live(True)  # what the checkbox calls
+                assert s.wait_idle()
                 assert "holds" in blocks(s)["orthogonality"]
 
 

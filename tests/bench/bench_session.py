@@ -1,6 +1,6 @@
 """Benchmark of one drag step on the server (run by hand; not collected by pytest).
 
-    python tests/bench/bench_session.py [--events 300] [--baseline PATH]
+    python tests/bench/bench_session.py [--events 300] [--baseline PATH] [--presets A,B]
 
 For a few presets, fires gizmo "update" events at a Session bound to a real viser server
 (port 0, no browser), one after the other (each applied before the next), and prints per drag
@@ -9,6 +9,10 @@ server CPU it cost (process CPU time / updates: analyze + view + panel + viser's
 messages it queued and their size on the wire as viser would send them (zstd level 1 msgpack
 plus the raw arrays, after viser's merging of messages to the same node; decompressed in
 brackets). The browser sends at most one pose per 50 ms while dragging.
+
+``--presets`` names the presets to drive (default: four of the chapter's); the proof demos,
+``demo-8.4-orthogonality,example-8.2.1c,demo-8.9-inertia,example-8.3.1``, compare each demo
+with the example of the same data (whose identities are not computed: their folder is closed).
 
 ``--baseline PATH`` runs the same measurements, in the same run, on another checkout of the
 project (e.g. a ``git worktree`` of ``main``) first: the figures to compare with. The core
@@ -74,7 +78,7 @@ def wire_size(messages: list[Any]) -> tuple[int, int]:
     return 16 + len(zstandard.ZstdCompressor(level=1).compress(inner)) + raw, len(inner) + raw
 
 
-def measure(events: int) -> None:
+def measure(events: int, presets: list[str]) -> None:
     import viser
 
     from tests.test_session import fire_gizmo, make_session
@@ -83,12 +87,13 @@ def measure(events: int) -> None:
         server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     rec = Recorder(server)
     try:
-        for pid in PRESETS:
+        for pid in presets:
             with make_session(server, pid) as s:
                 if getattr(s, "solving", False):  # an exercise opens in Solve mode: no handles
                     s.to_explore()
                     s.wait_idle()
-                tip = s.view.gizmo_position("velocities", 0, s.state)
+                kind = "moments" if s.state.wrench else "velocities"
+                tip = s.view.gizmo_position(kind, 0, s.state)
                 fire_gizmo(s, 0, tip, "start")
                 sizes, counts = [], []
                 cpu0 = time.process_time()
@@ -122,18 +127,20 @@ def main() -> None:
     parser.add_argument("--events", type=int, default=300)
     parser.add_argument("--baseline", type=Path, default=None,
                         help="another checkout of the project to measure first, same run")
+    parser.add_argument("--presets", default=",".join(PRESETS),
+                        help="comma-separated preset ids to drive")
     parser.add_argument("--here", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.here:
-        measure(args.events)
+        measure(args.events, [p for p in args.presets.split(",") if p])
         return
     runs = ([("baseline", args.baseline.resolve())] if args.baseline else []) + [("this", ROOT)]
     for what, root in runs:
         print(f"{what}: {root}", flush=True)
         # Each in its own interpreter, importing that tree's modules.
         subprocess.run([sys.executable, str(Path(__file__).resolve()), "--here", "--events",
-                        str(args.events)], cwd=root, check=True, stderr=subprocess.DEVNULL,
-                       env={**os.environ, "PYTHONPATH": str(root)})
+                        str(args.events), "--presets", args.presets], cwd=root, check=True,
+                       stderr=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(root)})
 
 
 if __name__ == "__main__":
