@@ -222,10 +222,14 @@ class IdentitiesPanel:
 class WrenchPanel:
     """The Exercise 8.10 folder of one client's panel (wrench data only)."""
 
-    def __init__(self, gui: viser.GuiApi, *, order: float | None = None) -> None:
+    def __init__(self, gui: viser.GuiApi, live: Callable[[bool], object], *,
+                 order: float | None = None) -> None:
         self.gui = gui
         self.order = order
         self.expanded = False
+        self.live_on = False
+        self.on_live = live
+        """Called with the student's "Show live" choice."""
         self._build()
 
     def _build(self) -> None:
@@ -233,11 +237,21 @@ class WrenchPanel:
                                           order=self.order)
         with self.folder:
             self.gui.add_html(WRENCH_INTRO)
+            self.live = self.gui.add_checkbox(
+                "Show D’s diagnosis live", initial_value=self.live_on,
+                hint="tr P, tr P² − tr² P, 1/cond D and both forms, on every change")
+            self.live.on_update(self._on_live)
             self.status = _Html(self.gui)
 
+    async def _on_live(self, event: Any) -> None:
+        if _from_user(event):
+            self.live_on = bool(self.live.value)
+            self.on_live(self.live_on)
+
     def open_as(self, expanded: bool) -> None:
+        """Open (and live) for a preset that asks; made again when that changes."""
         if expanded != self.expanded:
-            self.expanded = expanded
+            self.expanded = self.live_on = expanded
             visible = self.folder.visible
             self.folder.remove()
             self._build()

@@ -269,6 +269,8 @@ class _Toggle:
 LIVE_OFF = ("Tick “Show the identities live” to see both sides of each identity for the "
             "data on screen.")
 
+WRENCH_OFF = "Tick “Show D’s diagnosis live” to see when and why D fails for these points."
+
 FD_EVERY = 4
 """The finite-difference check of J along a playing motion is computed at every 4th instant
 of the track (91 of 361: its text changes five times a second at ×1)."""
@@ -350,6 +352,7 @@ class Session:
         self.show_ellipsoid = False
         self.check_along = False
         self.identities_live = False
+        self.wrench_live = False
         self._ellipsoid_for: tuple[bytes, InertiaEllipsoid | None] | None = None
         """J's ellipsoid of the points (by their bytes): a velocity drag does not redo it."""
         """Compute the identities on every render (the preset opens their folder, or the
@@ -394,8 +397,9 @@ class Session:
                 along=lambda on: self._put(("along",), _Toggle("along", bool(on))),
                 live=lambda on: self._put(("live",), _Toggle("live", bool(on)))),
                 order=self.panel.order_after_results(1 / 6))
-            self.wrench_panel = WrenchPanel(client.gui,
-                                            order=self.panel.order_after_results(1 / 6))
+            self.wrench_panel = WrenchPanel(
+                client.gui, lambda on: self._put(("wrench_live",), _Toggle("wrench", bool(on))),
+                order=self.panel.order_after_results(1 / 6))
             self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
@@ -614,6 +618,9 @@ class Session:
                     render = True
                 elif item.what == "live":
                     self.identities_live = item.on
+                    render = True
+                elif item.what == "wrench":
+                    self.wrench_live = item.on
                     render = True
                 else:
                     self.check_along = item.on
@@ -856,6 +863,7 @@ class Session:
             self.identities_live = self.identities_panel.live_on
             self.identities_panel.set_visible(not self.solving and not self.state.wrench)
             self.wrench_panel.open_as(preset.opens == "wrench")
+            self.wrench_live = self.wrench_panel.live_on
             self.wrench_panel.set_visible(not self.solving and self.state.wrench)
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving
@@ -1051,6 +1059,9 @@ class Session:
         state, results = self.state, self.results
         assert state is not None and results is not None
         w = results.wrench
+        if not self.wrench_live:
+            self.wrench_panel.show(None, None, None, None, WRENCH_OFF)
+            return
         if w is None:
             self.wrench_panel.show(None, None, None, None,
                                    results.error or "No result for these data.")

@@ -147,7 +147,11 @@ def test_nothing_of_the_identities_in_solve_mode(server: viser.ViserServer) -> N
             s.to_explore()
             assert s.wait_idle()
             if pid == "exercise-8.11":
-                assert s.wrench_panel.folder.visible and s.wrench_panel.status.html
+                assert s.wrench_panel.folder.visible
+                assert "Show D’s diagnosis live" in s.wrench_panel.status.html
+                s.wrench_panel.on_live(True)  # what the checkbox calls
+                assert s.wait_idle()
+                assert "D is invertible" in s.wrench_panel.status.html
             else:
                 assert s.identities_panel.folder.visible
                 # a preset that does not open the folder computes nothing until asked
