@@ -22,6 +22,11 @@ File format (every table and field; unknown fields are refused, to catch typos):
     reconstructed = "..."        # optional: what was reconstructed (figures not in the text)
     marks = [{ label = "M", at = ["0", "sqrt(3)/2", "0"] }]   # optional: other points the
                                  # questions name (not data: marked and labelled in the scene)
+    opens = "identities"         # optional: a folder of the panel opened at the start, one
+                                 # of OPENS: identities (Exercises 8.4, 8.5, 8.9: both sides
+                                 # of each identity, live) | inertia (the same, with J's
+                                 # ellipsoid drawn) | wrench (Exercise 8.10: D's singularity
+                                 # for a wrench, both forms)
 
     [body]                       # the picture the points belong to (scenes.bodies)
     shape = "cube"               # cube: origin, size | plate: vertices (3), thickness (optional,
@@ -107,7 +112,7 @@ from scenes.preset_parts import (
 )
 
 __all__ = [
-    "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "PRESETS_DIR",
+    "ANSWERS", "DATA_KINDS", "INPUT_KINDS", "KINDS", "OF_VALUES", "OPENS", "PRESETS_DIR",
     "SCENE_ELEMENTS", "SHAPES", "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "BodySpec",
     "Part", "Preset", "PresetError", "UPLOAD_LIMIT", "load_preset", "load_presets",
     "load_teacher_presets", "preset_from_upload", "natural_key", "preset_ids",
@@ -126,8 +131,10 @@ UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
 
 _TOP_KEYS = ("id", "kind", "number", "title", "menu", "summary", "units", "reconstructed", "marks",
-             "body", "data", "parts")
+             "opens", "body", "data", "parts")
 _MARK_KEYS = ("label", "at")
+OPENS = ("identities", "inertia", "wrench")
+"""The panel folders a preset may open at its start (``opens``)."""
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
 _BODY_KEYS = {
     "cube": ("shape", "origin", "size"),
@@ -177,6 +184,8 @@ class Preset:
     path: Path
     marks: tuple[tuple[str, tuple[float, float, float]], ...] = ()
     """Other points the questions name (label, position): drawn and labelled, not data."""
+    opens: str | None = None
+    """A folder of the panel opened at the start (one of :data:`OPENS`), or None."""
 
     def unit(self, quantity: str) -> str:
         """The unit of ``quantity`` (a key of ``units``), ``""`` when unitless."""
@@ -352,6 +361,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     reconstructed = None
     if "reconstructed" in doc:
         reconstructed = string(ctx, doc["reconstructed"], "reconstructed")
+    opens = choice(ctx, doc["opens"], OPENS, "opens") if "opens" in doc else None
 
     # ---- data
     data = table(ctx, require(ctx, doc, "data", ""), "data")
@@ -440,7 +450,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         points_exact=points_exact, velocities_exact=vecs["velocities"][1],
         accelerations_exact=vecs["accelerations"][1], moments_exact=vecs["moments"][1],
         fixed_point_exact=fixed_exact,
-        parts=tuple(parts), path=path, marks=tuple(marks),
+        parts=tuple(parts), path=path, marks=tuple(marks), opens=opens,
     )
 
 
