@@ -147,4 +147,34 @@ def noise_study(points: object, velocities: object, relative_noise: float, *,
     )
 
 
-__all__ = ["MAX_TRIALS", "NoiseStudy", "noise_study"]
+def error_histogram(study: NoiseStudy, bins: int = 40, upper: float | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The trials' errors ‖ω_k − ω‖ counted in ``bins`` equal bins on [0, ``upper``]: returns
+    (edges (bins + 1,), counts (bins,)), the counts summing to ``study.trials`` (an error
+    beyond ``upper`` is counted in the last bin). ``upper`` defaults to 3 × the predicted
+    rms error (σ √tr J⁻¹), or 1 when there is no noise."""
+    if not isinstance(bins, int) or isinstance(bins, bool) or not 1 <= bins <= 10_000:
+        raise InputError(f"expected a whole number of bins from 1 to 10000, got {bins!r}",
+                         "bins")
+    if upper is None:
+        upper = 3.0 * study.predicted_rms_error or 1.0
+    elif not isinstance(upper, (int, float)) or not math.isfinite(upper) or upper <= 0:
+        raise InputError(f"expected a positive finite upper bound, got {upper!r}", "upper")
+    dev = study.estimates - study.omega
+    norms = np.sqrt(np.einsum("ij,ij->i", dev, dev))
+    edges = np.linspace(0.0, float(upper), bins + 1)
+    k = np.minimum((norms * (bins / float(upper))).astype(np.int64), bins - 1)
+    return edges, np.bincount(k, minlength=bins)
+
+
+def rule_ratio(study: NoiseStudy) -> float:
+    """The measured rms error over the rule of thumb (3/√2) σ / (ρ √n): near 1 for points
+    spread alike in every direction, larger the flatter (or thinner) they lie; the same at any
+    noise level, number of points or size for one shape of the point set (the rule's
+    content). NaN without noise."""
+    if study.rule_of_thumb == 0.0:
+        return math.nan
+    return study.rms_error / study.rule_of_thumb
+
+
+__all__ = ["MAX_TRIALS", "NoiseStudy", "error_histogram", "noise_study", "rule_ratio"]

@@ -220,6 +220,8 @@ class Panel:
         self._field_marked: dict[FieldKey, bool] = {}
         self._errors_html = ""
         self._show_acc_sent: bool | None = None
+        self.solve_mode = False
+        self.disabled_kinds: frozenset[str] = frozenset()
 
     # ---- callbacks (viser's event loop) -------------------------------------------------
     #
@@ -358,6 +360,7 @@ class Panel:
         self._show_acc_sent = show_accelerations
         for handle in self.fields.values():
             handle.remove()
+        self.disabled_kinds = frozenset()
         with self._field_lock:
             self.fields = {}
             self._field_text = {}
@@ -380,6 +383,59 @@ class Panel:
                         self._field_text[(kind, i)] = entry.text
                         self._field_seen[(kind, i)] = entry.text
                     self._field_labels[(kind, i)] = label
+
+    def resize(self, state: State, removed: int | None = None) -> None:
+        """The data gained or lost points (``removed``: the index taken out, the later
+        points moved up one place): the fields of the points kept stay (relabelled; their
+        text follows at the next :meth:`update`), those of points gone are removed, new
+        points get new fields after the last of their kind."""
+        n = state.n
+        with self._field_lock:
+            for key in [k for k in self.fields if k[1] >= n]:
+                self.fields.pop(key).remove()
+                for book in (self._field_text, self._field_typed, self._field_written,
+                             self._field_seen):
+                    book.pop(key, None)
+                self._field_echo.discard(key)
+                self._field_labels.pop(key, None)
+                self._field_marked.pop(key, None)
+            if removed is not None:
+                for key in [k for k in self.fields if k[1] >= removed]:
+                    self._field_typed.pop(key, None)
+                    self._field_echo.discard(key)
+        for kind in () if self.solve_mode else state.vectors:
+            for i in range(n):
+                key = (kind, i)
+                label = field_label(kind, state.labels[i])
+                handle = self.fields.get(key)
+                if handle is not None:
+                    if self._field_labels[key] != label or self._field_marked.get(key):
+                        handle.label = label
+                        self._field_labels[key] = label
+                        self._field_marked[key] = False
+                    continue
+                prev = self.fields[(kind, i - 1)].order
+                later = [h.order for h in self.fields.values() if h.order > prev]
+                with self.data_folder:
+                    handle = self.gui.add_text(
+                        label, initial_value=state.vectors[kind][i].text,
+                        hint=f"{FIELD_SYMBOLS[kind][1]} of {state.labels[i]}: x, y, z",
+                        order=0.5 * (prev + min(later, default=prev + 2.0)),
+                        disabled=kind in self.disabled_kinds)
+                handle.on_update(self._field_callback(kind, i))
+                with self._field_lock:
+                    self.fields[key] = handle
+                    self._field_text[key] = self._field_seen[key] = state.vectors[kind][i].text
+                self._field_labels[key] = label
+
+    def set_disabled(self, kind: str, on: bool) -> None:
+        """The fields of ``kind`` read-only (the forward problem sets the velocities)."""
+        if on == (kind in self.disabled_kinds):
+            return
+        self.disabled_kinds = self.disabled_kinds | {kind} if on else self.disabled_kinds - {kind}
+        for (k, _), handle in self.fields.items():
+            if k == kind:
+                handle.disabled = on
 
     # ---- per event ----------------------------------------------------------------------
 

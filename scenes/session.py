@@ -33,6 +33,7 @@ if its key is still the data's. Typed text is read without sympy
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import math
@@ -54,9 +55,10 @@ from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
 from scenes.exercise_panel import ExerciseCallbacks
 from scenes.export import problem_json, solution_page
+from scenes.lab import Lab, LabInput
 from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
-from scenes.panel import Panel, PanelCallbacks
+from scenes.panel import Panel, PanelCallbacks, set_value
 from scenes.player import TICK_HZ, Player, Refusal, Track, track_of
 from scenes.presets import PresetError, preset_from_upload
 from scenes.results_html import esc, field_label
@@ -342,6 +344,10 @@ class Session:
                 undo=lambda: self._put(("snap",), _Snap(True, self._epoch))),
                 order=self.panel.order_after_results(1 / 3))
             self.turned_frame = TurnedFrame(client.scene)
+            after = self.panel.order_after_results
+            self.lab = Lab(client, lambda item: self._put(item.key, dataclasses.replace(
+                item, epoch=self._epoch)), orders=(after(1 / 12), after(1 / 6), after(1 / 4)))
+            self.view.set_body_click(self.lab.clicked)
             self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
@@ -554,6 +560,13 @@ class Session:
                 self._sweep_active = True
                 render = True
                 continue
+            if isinstance(item, LabInput):
+                if item.epoch == self._epoch and not self.solving and not self.state.wrench:
+                    changed = self._apply_lab(item)
+                    recompute |= changed
+                    schedule_exact |= changed
+                    render = True
+                continue
             if isinstance(item, _Snap):
                 if item.epoch == self._epoch and not self.solving:
                     changed = self._apply_snap(item.undo)
@@ -633,6 +646,8 @@ class Session:
                 if item == "accelerations":
                     self.show_accelerations = True
                 recompute = render = True
+        if recompute and self.lab.forward_on:
+            self.state = self.lab.drive(self.state)  # the motion sets the velocities
         if schedule_exact:
             self._request_exact()
         if recompute:
@@ -779,6 +794,7 @@ class Session:
             self.motion_panel.set_visible(not self.solving and not self.state.wrench)
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
+            self.lab.reset(visible=not self.solving and not self.state.wrench)
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving
             self._sweep_for = self._sweep = None
@@ -942,6 +958,33 @@ class Session:
         if sc is not None:
             self.snap_view.show(state.points(), moves, sc.size,
                                 thickness=1.6 if self.view.present else 1.0)
+        return True
+
+    def _apply_lab(self, item: LabInput) -> bool:
+        """An input of the lab's folders (forward motion, points, noise); True if the data
+        changed. Points added or removed resize the fields and the scene in place."""
+        assert self.state is not None
+        change = self.lab.apply(item, self.state, self.results,
+                                self._body.mesh if self._body is not None else None)
+        if item.action == "forward":
+            self.panel.set_disabled("velocities", self.lab.forward_on)
+            if self.lab.forward_on and self.drag_mode != DRAG_POINTS:
+                self.drag_mode = DRAG_POINTS  # the velocities follow the points
+                set_value(self.panel.drag, DRAG_POINTS)
+        if change is None:
+            return False
+        if self.player is not None:
+            self._stop_motion()
+        self._drop_snap()
+        n = self.state.n
+        self.state = change.state
+        if change.state.n != n:
+            if change.removed is not None:  # later points moved up: older inputs are stale
+                self._epoch += 1
+                self.errors = {k: e for k, e in self.errors.items() if k[1] < change.removed}
+            self._dragging = None
+            self.view.resize(self.state, self.drag_mode)
+            self.panel.resize(self.state, change.removed)
         return True
 
     def _drop_snap(self) -> None:
@@ -1108,6 +1151,7 @@ class Session:
                 if self.attempt is not None and frame.solve is not None else "")
             self.panel.show_derivation(self._derivation(frame))
             self._show_sweep()
+            self.lab.show(frame.state, frame.results, self.view.scales, self.panel.units)
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()

@@ -125,6 +125,41 @@ class State:
         new.vectors[kind][index] = entry
         return new
 
+    def with_values(self, kind: str, values: np.ndarray) -> State:
+        """A copy with every vector of ``kind`` replaced by ``values`` (n, 3): floats, no
+        exact form (computed data: a forward motion's field)."""
+        new = self.copy()
+        new.vectors[kind] = [VectorEntry(format_vector(v), np.array(v, dtype=float), None)
+                             for v in values]
+        return new
+
+    def with_point(self, label: str, entries: Mapping[str, VectorEntry]) -> State:
+        """A copy with one more point (``entries``: one per kind of this state)."""
+        if set(entries) != set(self.vectors):
+            raise ValueError(f"expected entries of {sorted(self.vectors)}, got {sorted(entries)}")
+        new = self.copy()
+        new.labels.append(label)
+        for kind, entry in entries.items():
+            new.vectors[kind].append(entry)
+        return new
+
+    def without_point(self, index: int) -> State:
+        """A copy without point ``index`` (the later points move up one place)."""
+        if not 0 <= index < self.n:
+            raise IndexError(index)
+        new = self.copy()
+        del new.labels[index]
+        for entries in new.vectors.values():
+            del entries[index]
+        return new
+
+    def new_label(self) -> str:
+        """A label for one more point: P<n+1>, or the next P<k> not taken."""
+        k = self.n + 1
+        while f"P{k}" in self.labels:
+            k += 1
+        return f"P{k}"
+
 
 def _preset_vectors(preset: Preset, kind: str) -> list[VectorEntry] | None:
     """The preset's vectors of ``kind`` as entries (text as written in the preset file)."""

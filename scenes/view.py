@@ -86,6 +86,9 @@ Anchor = Literal["top-left", "top-right", "center-center", "bottom-left", "botto
 VIEWPORT = Viewport()
 """The screen the labels are laid out for."""
 
+BodyClick = Callable[[np.ndarray, np.ndarray], None]
+"""A click on the body: (the ray's origin, its direction), in world coordinates."""
+
 GizmoCallback = Callable[[int, np.ndarray, str], None]
 """A drag-handle event: (point index, the handle's new position, phase "start" | "update" |
 "end"), called on viser's event loop for the student's drags only: it must return at once."""
@@ -122,6 +125,8 @@ class View:
         playing: the data are not to be dragged)."""
         self._handles_sent: bool | None = None
         self._gizmo_offset: list[np.ndarray] = []
+        self._body_mesh: Any = None
+        self._body_click: BodyClick | None = None
         self.labels: list[Node] = []
         """Every scene label of the preset (and the world frame's), for the tests."""
         self.scene.set_up_direction("+z")
@@ -227,11 +232,13 @@ class View:
         self.world.axes_radius = 0.004 * L
         self.world.origin_radius = 0.008 * L
 
+        self._body_mesh = None
         if mesh is not None:
-            self._static.append(self.scene.add_mesh_simple(
+            self._body_mesh = self.scene.add_mesh_simple(
                 f"{root}_body", np.asarray(mesh.vertices, dtype=np.float32),
                 np.asarray(mesh.faces, dtype=np.uint32), color=shade(BODY), opacity=0.3,
-                side="double", flat_shading=True, cast_shadow=False, receive_shadow=False))
+                side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
+            self._static.append(self._body_mesh)
             edges = feature_edges(mesh)
             if len(edges):
                 self._static.append(self.scene.add_line_segments(
@@ -245,29 +252,15 @@ class View:
                                        arrow_style(L, 0.0045 * t, 0.016 * t, 0.05 * t))
         self.big_arrows = self._arrows(f"{root}_omega",
                                        arrow_style(L, 0.013 * t, 0.032 * t, 0.08 * t))
-        self.point_nodes = [self._sphere(f"{root}_point{i}", r_pt, GREY)
-                            for i in range(state.n)]
-        self.point_labels = [self._label(f"{root}_point_label{i}", lab, scale=1.1)
-                             for i, lab in enumerate(state.labels)]
+        self._root, self._with_handles, self._serial = root, handles, 0
+        self.point_nodes: list[Node] = []
+        self.point_labels: list[Node] = []
         self.gizmos: list[viser.TransformControlsHandle] = []
         self._gizmo_sent: list[Vec3 | None] = []
-        self._gizmo_offset = [np.zeros(3) for _ in range(state.n)]
-        kind = drag_mode if drag_mode in state.vectors else "points"
+        self._gizmo_offset = []
         self._handles_sent = self.show_handles and not self.handles_suspended
-        for i in range(state.n if handles else 0):  # Solve mode: the data are fixed
-            self._gizmo_offset[i] = self._handle_offset(kind, i, state)
-            where = vec3(self.gizmo_position(kind, i, state))
-            # Translation only: three axis arrows, no plane squares, no rings; sized to the
-            # figure (a fraction of the body, as the arrows are).
-            gizmo = self.scene.add_transform_controls(
-                f"{root}/gizmo/{i}", scale=gizmo_scale(L, self.present),
-                disable_rotations=True, disable_sliders=True, depth_test=False,
-                line_width=GIZMO_LINE_PRESENT if self.present else GIZMO_LINE,
-                opacity=0.9, position=where, visible=self._handles_sent)
-            gizmo.on_update(self._gizmo_callback(i))
-            self._static.append(gizmo)
-            self.gizmos.append(gizmo)
-            self._gizmo_sent.append(where)
+        for i in range(state.n):
+            self._add_point(i, state, drag_mode, f"{root}_point{i}", f"{root}/gizmo/{i}")
         self.centroid = self._sphere(f"{root}_centroid", 0.7 * r_pt, (0, 0, 0))
         self.centroid_label = self._label(f"{root}_centroid_label", "C", anchor="top-right")
 
@@ -277,6 +270,8 @@ class View:
         self.pair_labels = {
             (i, j): self._label(f"{root}_pair_label{i}_{j}", "", anchor="center-center")
             for i in range(state.n) for j in range(i + 1, state.n)}
+        if self._body_mesh is not None and self._body_click is not None:
+            self._body_mesh.on_click(self._on_body_click)
 
         self.omega_label = self._label(f"{root}_omega_label", "ω", scale=1.1)
         self.omega_dot_label = self._label(f"{root}_omega_dot_label", "ω̇")
@@ -309,6 +304,90 @@ class View:
         self.verdict = self._label(f"{root}_verdict", "", anchor="bottom-center", scale=1.1)
         self.verdict.set(position=(float(sc.center[0]), float(sc.center[1]),
                                    float(sc.high[2]) + 0.12 * L))
+
+    def _add_point(self, i: int, state: State, drag_mode: str, name: str,
+                   gizmo_name: str) -> None:
+        """Point ``i``'s sphere, label and (unless Solve mode) drag handle."""
+        assert self.scales is not None
+        L = self.scales.size
+        self.point_nodes.append(self._sphere(name, 0.018 * L, GREY))
+        self.point_labels.append(self._label(f"{name}_label", state.labels[i], scale=1.1))
+        self._gizmo_offset.append(np.zeros(3))
+        if not self._with_handles:  # Solve mode: the data are fixed
+            return
+        kind = drag_mode if drag_mode in state.vectors else "points"
+        self._gizmo_offset[i] = self._handle_offset(kind, i, state)
+        where = vec3(self.gizmo_position(kind, i, state))
+        # Translation only: three axis arrows, no plane squares, no rings; sized to the
+        # figure (a fraction of the body, as the arrows are).
+        gizmo = self.scene.add_transform_controls(
+            gizmo_name, scale=gizmo_scale(L, self.present),
+            disable_rotations=True, disable_sliders=True, depth_test=False,
+            line_width=GIZMO_LINE_PRESENT if self.present else GIZMO_LINE,
+            opacity=0.9, position=where, visible=bool(self._handles_sent))
+        gizmo.on_update(self._gizmo_callback(i))
+        self._static.append(gizmo)
+        self.gizmos.append(gizmo)
+        self._gizmo_sent.append(where)
+
+    def resize(self, state: State, drag_mode: str) -> None:
+        """The data gained or lost points (the later ones move up when one is removed): the
+        nodes of the points kept stay (their labels and places follow at the next update),
+        those of points gone are removed, new points get new ones (fresh names: the browser
+        keeps a removed node's pose for its name)."""
+        n_old, n = len(self.point_nodes), state.n
+        for i in range(n, n_old):
+            for node in (self.point_nodes[i], self.point_labels[i]):
+                node.remove()
+                self._nodes.remove(node)
+                if node in self.labels:
+                    self.labels.remove(node)
+            if i < len(self.gizmos):
+                self._forget(self.gizmos[i])
+        del self.point_nodes[n:], self.point_labels[n:], self._gizmo_offset[n:]
+        del self.gizmos[n:], self._gizmo_sent[n:]
+        for key in [k for k in self.pair_labels if k[1] >= n]:
+            node = self.pair_labels.pop(key)
+            node.remove()
+            self._nodes.remove(node)
+            self.labels.remove(node)
+        for i in range(n_old, n):
+            self._serial += 1
+            tag = f"{self._root}r{self._serial}"
+            self._add_point(i, state, drag_mode, f"{tag}_point{i}", f"{tag}/gizmo/{i}")
+            for j in range(i):
+                self.pair_labels[(j, i)] = self._label(f"{tag}_pair_label{j}_{i}", "",
+                                                       anchor="center-center")
+        for i, label in enumerate(self.point_labels):
+            label.set(text=state.labels[i])
+        self._layout_key = None
+
+    def _forget(self, handle: Any) -> None:
+        try:
+            handle.remove()
+        except Exception:  # noqa: BLE001 - already gone (the client left)
+            pass
+        if handle in self._static:
+            self._static.remove(handle)
+
+    def set_body_click(self, callback: BodyClick | None) -> None:
+        """Report clicks on the body (``callback(ray origin, ray direction)``, on viser's
+        event loop), or stop (None); kept for the bodies of later presets."""
+        if (callback is None) == (self._body_click is None):
+            self._body_click = callback
+            return
+        self._body_click = callback
+        if self._body_mesh is None:
+            return
+        if callback is None:
+            self._body_mesh.remove_click_callback()
+        else:
+            self._body_mesh.on_click(self._on_body_click)
+
+    async def _on_body_click(self, event: Any) -> None:
+        callback = self._body_click
+        if callback is not None and getattr(event, "client", None) is not None:
+            callback(np.asarray(event.ray_origin, float), np.asarray(event.ray_direction, float))
 
     def fit_to_results(self, results: Results, solve: bool = False) -> None:
         """Fit the ω / ω̇ (or force) arrow scales and the camera to a preset's first results.

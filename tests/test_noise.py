@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from kinematics import CollinearPointsError, InputError, omega_robust
 from kinematics.forward import velocity_field
-from kinematics.noise import MAX_TRIALS, noise_study
+from kinematics.noise import MAX_TRIALS, error_histogram, noise_study, rule_ratio
 from tests.rigid import random_rigid_motion, random_rotation
 
 seeds = st.integers(0, 2**32 - 1)
@@ -161,3 +161,49 @@ def test_zero_velocities_need_a_speed_scale() -> None:
     assert err.value.where == "velocities"
     s = noise_study(m.points, np.zeros((4, 3)), 0.1, trials=5, speed_scale=2.0)
     assert s.sigma == pytest.approx(0.2)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=seeds, n=st.integers(3, 12), noise=st.sampled_from([1e-3, 0.05, 0.5]),
+       bins=st.integers(1, 60))
+def test_the_error_histogram_counts_every_trial_in_its_bin(seed, n, noise, bins) -> None:
+    m = random_rigid_motion(seed, n, 1.0)
+    s = noise_study(m.points, m.velocities, noise, trials=2000, seed=seed)
+    edges, counts = error_histogram(s, bins)
+    assert edges.shape == (bins + 1,) and counts.shape == (bins,)
+    assert edges[0] == 0.0 and math.isclose(edges[-1], 3 * s.predicted_rms_error)
+    assert int(counts.sum()) == s.trials
+    norms = np.linalg.norm(s.estimates - s.omega, axis=1)
+    inner = norms < edges[-1]
+    want, _ = np.histogram(norms[inner], bins=edges)
+    want[-1] += int(np.sum(~inner))
+    # a norm on a bin edge may fall either side by round-off of the bin index
+    assert np.abs(counts - want).sum() <= 2 * np.sum(np.isclose(norms[:, None], edges[1:-1],
+                                                                rtol=1e-12, atol=0))
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=seeds, n=st.integers(3, 12), rho=st.sampled_from([0.01, 1.0, 100.0]),
+       noise=st.sampled_from([1e-4, 0.01, 0.3]))
+def test_the_rule_ratio_depends_on_the_shape_only(seed, n, rho, noise) -> None:
+    """Planar isotropic points: tr J⁻¹ = 5/(nρ²), so the predicted ratio is
+    √5 / (3/√2) = √10/3 whatever n, ρ and the noise; the measured one is within its
+    statistical tolerance of it."""
+    p = planar_isotropic(seed, n, rho)
+    v = velocity_field([0.3, -1.0, 0.5], p[0], [1.0, 0.0, 2.0], p)
+    s = noise_study(p, v, noise, trials=K, seed=seed)
+    C = s.predicted_covariance
+    sd_log = math.sqrt(np.trace(C @ C) / (2 * K)) / np.trace(C)
+    assert abs(math.log(rule_ratio(s) / (math.sqrt(10) / 3))) < Z * sd_log
+
+
+def test_the_rule_ratio_and_histogram_without_noise() -> None:
+    m = random_rigid_motion(3, 4, 1.0)
+    s = noise_study(m.points, m.velocities, 0.0, trials=10, seed=0)
+    assert math.isnan(rule_ratio(s))
+    edges, counts = error_histogram(s, 5)
+    assert edges[-1] == 1.0 and counts[0] == 10
+    with pytest.raises(InputError):
+        error_histogram(s, 0)
+    with pytest.raises(InputError):
+        error_histogram(s, 5, upper=-1.0)

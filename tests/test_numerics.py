@@ -40,8 +40,8 @@ from kinematics import (
     velocity_round_off_floor,
 )
 from kinematics.report import analysis_to_json, json_text
-from kinematics.velocity import collinearity
 from kinematics.results import Analysis, NoteCode
+from kinematics.velocity import collinearity
 from tests.rigid import exact_rigid_motion
 
 U = 2.0**-53
