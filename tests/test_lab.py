@@ -1,0 +1,212 @@
+"""The forward problem, adding and removing points, and the noise study in a session (a real
+viser server, no browser; the folders' callbacks called as viser calls them): a point added
+gets a field, an arrow and the velocity of the motion there; a point removed takes its
+field and handle with it; a motion set forward gives data whose analysis is compatible and
+returns that ω; the same seed gives the same noise study; Solve mode has none of it."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import viser
+
+from kinematics.forward import snap_to_rigid, velocity_field
+from kinematics.noise import noise_study
+from scenes.lab import MAX_POINTS, TRIALS, LabInput
+from scenes.session import DRAG_POINTS, Session
+from tests.test_session import fire_gizmo, make_session
+from tests.test_session import server as server  # noqa: F401 - the module's viser server
+
+
+def act(s: Session, name: str, *args: object) -> None:
+    """Call a folder's callback as the student's action does, and wait until applied."""
+    getattr(s.lab.panel.callbacks, name)(*args)
+    assert s.wait_idle()
+
+
+def arrows(s: Session) -> int:
+    """Point-vector arrows drawn (the ISA's own arrows join the same node: count tips at
+    the points)."""
+    pts = s.state.points()
+    ends = s.view.arrows.node.get("points")
+    return sum(1 for start, _ in ends if np.any(np.all(np.isclose(start, pts, atol=1e-6), 1)))
+
+
+def test_adding_a_point_adds_a_field_an_arrow_and_the_motions_velocity(
+        server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        before = s.state
+        assert s.lab.panel.points_folder.visible and arrows(s) == 3
+        act(s, "add_point", "1/2, 1/2, 1")
+        assert s.state.n == 4 and s.state.labels[-1] == "P4"
+        assert s.state.vectors["points"][3].exact == ("1/2", "1/2", "1")  # typed: exact kept
+        fit = snap_to_rigid(before.points(), before.array("velocities"))
+        want = velocity_field(fit.omega, fit.centroid, fit.centroid_velocity,
+                              [[0.5, 0.5, 1.0]])[0]
+        assert np.allclose(s.state.array("velocities")[3], want, rtol=0, atol=1e-15)
+        a = s.results.analysis
+        assert a.velocity.compatible and np.allclose(a.omega, fit.omega, atol=1e-12)
+        # the panel: a field per kind for the new point, with its text; the scene: its
+        # sphere, label, handle and arrow
+        assert s.panel.fields[("velocities", 3)].label == "ṗ4"
+        assert s.panel.fields[("points", 3)].value == "1/2, 1/2, 1"
+        assert s.panel.fields[("velocities", 3)].value == s.state.vectors["velocities"][3].text
+        assert (s.panel.fields[("points", 2)].order < s.panel.fields[("points", 3)].order
+                < s.panel.fields[("velocities", 0)].order)
+        assert len(s.view.point_nodes) == 4 and len(s.view.gizmos) == 4
+        assert s.view.point_labels[3].text == "P4" and arrows(s) == 4
+        assert "4 points: P1, P2, P3, P4" in s.lab.panel.points_status.html
+        # the new handle drags the new point's velocity
+        tip = s.view.gizmo_position("velocities", 3, s.state)
+        fire_gizmo(s, 3, tip + np.array([0.0, 0.0, 0.1]), "end")
+        assert not np.allclose(s.state.array("velocities")[3], want)
+
+
+def test_removing_a_point_moves_the_later_ones_up(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        act(s, "add_point", "1, 1, 1")
+        act(s, "add_point", "1, 0, 0")
+        assert s.state.n == 5
+        handles = list(s.view.gizmos[:4])
+        act(s, "remove_point", 1)  # P2
+        assert s.state.labels == ["P1", "P3", "P4", "P5"]
+        assert np.array_equal(s.state.points()[1], [0, 1, 1])
+        assert len(s.panel.fields) == 2 * 4 and ("points", 4) not in s.panel.fields
+        assert s.panel.fields[("points", 1)].label == "p3"
+        assert s.view.gizmos == handles  # kept, moved to the points now at their index
+        assert [n.text for n in s.view.point_labels] == ["P1", "P3", "P4", "P5"]
+        assert s.panel.fields[("points", 1)].value == s.state.vectors["points"][1].text
+        assert "Removed P2" in s.lab.panel.points_status.html
+
+
+def test_three_points_at_least_twelve_at_most_and_bad_text_refused(
+        server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:
+        before = s.state
+        act(s, "remove_point", 0)
+        assert s.state is before and "at least 3 points" in s.lab.panel.points_status.html
+        act(s, "add_point", "1, 2, three")
+        assert s.state is before and "Cannot add the point" in s.lab.panel.points_status.html
+        for k in range(MAX_POINTS - 3):
+            act(s, "add_point", f"{k}, 0, 1")
+        assert s.state.n == MAX_POINTS
+        full = s.state
+        act(s, "add_point", "5, 5, 5")
+        assert s.state is full and "at most 12 points" in s.lab.panel.points_status.html
+
+
+def test_a_click_on_the_body_adds_the_point_clicked(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1c") as s:  # the unit cube at the origin
+        s.lab.clicked(np.array([0.25, 0.75, 5.0]), np.array([0.0, 0.0, -1.0]))
+        assert s.wait_idle() and s.state.n == 3  # not armed: nothing
+        act(s, "arm_click", True)
+        s.lab.clicked(np.array([0.25, 0.75, 5.0]), np.array([0.0, 0.0, -1.0]))
+        assert s.wait_idle() and s.state.n == 4
+        assert np.allclose(s.state.points()[3], [0.25, 0.75, 1.0], atol=1e-12)
+        s.lab.clicked(np.array([5.0, 5.0, 5.0]), np.array([0.0, 0.0, 1.0]))
+        assert s.wait_idle() and s.state.n == 4
+        assert "missed the body" in s.lab.panel.points_status.html
+
+
+def test_forward_then_inverse_returns_the_omega_set(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.2.1a") as s:  # incompatible data
+        assert not s.results.analysis.velocity.compatible
+        act(s, "forward", True)
+        assert s.drag_mode == DRAG_POINTS and s.panel.fields[("velocities", 0)].disabled
+        act(s, "motion_field", "omega", "0, 0, 2")
+        act(s, "motion_field", "point", "0, 0, 0")
+        act(s, "motion_field", "velocity", "1, 0, sqrt(2)")
+        want = velocity_field([0, 0, 2], [0, 0, 0], [1, 0, math.sqrt(2)], s.state.points())
+        assert np.allclose(s.state.array("velocities"), want, rtol=0, atol=1e-15)
+        a = s.results.analysis
+        assert a.velocity.compatible and np.allclose(a.omega, [0, 0, 2], rtol=0, atol=1e-14)
+        assert s.panel.fields[("velocities", 1)].value == s.state.vectors["velocities"][1].text
+        # a bad entry keeps the last good motion and says why
+        act(s, "motion_field", "omega", "0, 0, 2*")
+        assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
+        assert "omega" in s.lab.errors and "⚠" in s.lab.panel.forward_status.html
+        # a point moved (or added) gets the field's velocity there
+        fire_gizmo(s, 0, s.state.points()[0] + np.array([0.1, 0.0, 0.0]), "end")
+        assert np.allclose(s.state.array("velocities"),
+                           velocity_field([0, 0, 2], [0, 0, 0], [1, 0, math.sqrt(2)],
+                                          s.state.points()), atol=1e-15)
+        act(s, "add_point", "0.3, 0.2, 0.1")
+        assert np.allclose(s.state.array("velocities")[3],
+                           [1 - 0.4, 0.6, math.sqrt(2)], atol=1e-15)
+        # back to the inverse problem: the velocities are the data, editable again
+        data = s.state.array("velocities")
+        act(s, "forward", False)
+        assert np.array_equal(s.state.array("velocities"), data)
+        assert not s.panel.fields[("velocities", 0)].disabled
+        assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
+
+
+def test_a_screw_axis_sets_the_motion(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.3.1") as s:
+        act(s, "forward", True)
+        act(s, "motion_kind", "screw")
+        for name, text in (("direction", "0, 0, 3"), ("axis_point", "1, 0, 0"),
+                           ("pitch", "1/2"), ("speed", "2")):
+            act(s, "motion_field", name, text)
+        axis = s.results.analysis.screw_axis
+        assert s.results.analysis.velocity.compatible
+        assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
+        assert np.allclose(axis.direction, [0, 0, 1]) and math.isclose(axis.pitch, 0.5)
+        assert np.allclose(axis.point, [1, 0, 0], atol=1e-14)
+        act(s, "motion_field", "direction", "0, 0, 0")  # refused: no axis
+        assert "direction" in s.lab.errors
+        assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
+        # back to ω and a point's velocity: the same motion
+        act(s, "motion_kind", "twist")
+        assert np.allclose(s.lab.values["omega"], [0, 0, 2])
+        assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
+
+
+def test_the_noise_study_is_seeded_and_follows_the_slider(server: viser.ViserServer) -> None:
+    with make_session(server, "example-8.3.1") as s:
+        assert s.lab.study is None and s.lab.panel.plot is None and not s.lab.cloud.shown
+        act(s, "seed", 7)
+        act(s, "noise", 5.0)
+        study = s.lab.study
+        assert study is not None and study.trials == TRIALS and s.lab.cloud.shown
+        want = noise_study(s.state.points(), s.state.array("velocities"), 0.05,
+                           trials=TRIALS, seed=7)
+        assert np.array_equal(study.estimates, want.estimates)
+        plot = s.lab.panel.plot
+        assert plot is not None and plot.visible
+        first = [np.array(x) for x in plot.data]
+        assert first[1].sum() == 2 * TRIALS  # each bar drawn at both its edges
+        assert "measured / rule" in s.lab.panel.noise_words.html
+        act(s, "noise", 10.0)
+        assert not np.array_equal(np.array(plot.data[0]), first[0])  # the errors doubled
+        assert math.isclose(s.lab.study.rms_error, 2 * study.rms_error, rel_tol=1e-12)
+        act(s, "seed", 8)
+        other = s.lab.study.estimates
+        act(s, "seed", 7)
+        assert not np.array_equal(other, s.lab.study.estimates)
+        assert np.allclose(s.lab.study.estimates - study.omega,
+                           2 * (study.estimates - study.omega), rtol=1e-12,
+                           atol=8 * np.spacing(np.abs(study.omega).max()))  # round-off of ω + δω
+        act(s, "noise", 0.0)
+        assert s.lab.study is None and not plot.visible and not s.lab.cloud.shown
+
+
+def test_solve_mode_has_none_of_it(server: viser.ViserServer) -> None:
+    with make_session(server, "exercise-8.1") as s:
+        assert s.solving
+        panel = s.lab.panel
+        assert not panel.forward_folder.visible and not panel.points_folder.visible
+        assert not panel.noise_folder.visible
+        before = s.state
+        for item in (LabInput("add", text="1, 1, 1"), LabInput("forward", value=1.0),
+                     LabInput("noise", value=5.0)):
+            s._put(item.key, dataclasses.replace(item, epoch=s._epoch))
+            assert s.wait_idle()
+        assert s.state is before and s.lab.study is None and not s.lab.forward_on
+        # hidden is not enough: nothing computed from the data is in their text
+        for html in (panel.forward_status.html, panel.points_status.html,
+                     panel.noise_status.html, panel.noise_words.html):
+            assert html == "", html
+        assert panel.plot is None and all(h.value == "" for h in panel.motion_fields.values())
