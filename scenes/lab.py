@@ -87,6 +87,25 @@ def _text(x: float) -> str:
     return format_float(float(x)).replace("−", "-")
 
 
+def _clean(v: np.ndarray) -> np.ndarray:
+    """Components that are round-off of the vector's largest (a fit's 1e-17 beside 0.6)
+    set to 0, so that the field shows what a student would type."""
+    top = float(np.max(np.abs(v))) if v.size else 0.0
+    return np.where(np.abs(v) <= 1e-12 * top, 0.0, v)
+
+
+def _nice_ceil(x: float) -> float:
+    """The least 1, 2 or 5 times a power of ten ≥ ``x`` (the histogram's range: a round
+    number that stays put while the noise grows, so the bars visibly widen)."""
+    if not x > 0 or not math.isfinite(x):
+        return 1.0
+    power = 10.0 ** math.floor(math.log10(x))
+    for step in (1.0, 2.0, 5.0, 10.0):
+        if step * power >= x * (1 - 1e-12):
+            return step * power
+    return 10.0 * power
+
+
 def _vec(v: np.ndarray) -> str:
     return "(" + ", ".join(format_float(float(x)) for x in v) + ")"
 
@@ -250,7 +269,7 @@ class Lab:
 
     def _set_twist(self, omega: np.ndarray, point: np.ndarray, velocity: np.ndarray) -> None:
         for name, value in (("omega", omega), ("point", point), ("velocity", velocity)):
-            self.values[name] = np.array(value, dtype=float)
+            self.values[name] = _clean(np.array(value, dtype=float))
             self.texts[name] = format_vector(self.values[name])
 
     def kind_twist_to_screw(self) -> None:
@@ -260,11 +279,14 @@ class Lab:
         if speed > 0:
             axis = screw_axis(w, a, v)
             direction, point, pitch = axis.direction, axis.point, axis.pitch
+            if abs(pitch) * speed <= 1e-12 * float(np.linalg.norm(v)):
+                pitch = 0.0  # round-off of a motion without slide
         else:  # no axis: keep the one shown, turning at speed 0
             direction = self.values.get("direction", np.array([0.0, 0.0, 1.0]))
             point = self.values.get("axis_point", np.zeros(3))
             pitch = 0.0
-        self.values.update(direction=np.array(direction, float), axis_point=np.array(point),
+        self.values.update(direction=_clean(np.array(direction, float)),
+                           axis_point=_clean(np.array(point, float)),
                            pitch=float(pitch), speed=speed)
         self.texts.update(direction=format_vector(self.values["direction"]),
                           axis_point=format_vector(self.values["axis_point"]),
@@ -394,11 +416,12 @@ class Lab:
                         scales.angular * (study.estimates - study.omega), scales.size)
         self.panel.show_noise(self._noise_status(study, state, units),
                               self._noise_words(study, state.n, units),
-                              error_histogram(study, HISTOGRAM_BINS))
+                              error_histogram(study, HISTOGRAM_BINS,
+                                              _nice_ceil(3.0 * study.predicted_rms_error)))
 
     def _noise_status(self, study: NoiseStudy, state: State, units: Units) -> str:
         uw = f" {units.omega}" if units.omega else ""
-        return (f'<p class="k8-noise">σ = {esc(format_float(study.sigma))}'
+        return (f'<p class="k8-help">σ = {esc(format_float(study.sigma))}'
                 f"{esc(' ' + units.velocity if units.velocity else '')} per coordinate "
                 f"({esc(format_float(self.noise_percent))} % of the rms speed), seed "
                 f"{self.seed}.<br>ω without noise: {esc(_vec(study.omega))}{esc(uw)}<br>"

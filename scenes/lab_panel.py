@@ -120,7 +120,7 @@ class LabPanel:
             self.points_help = gui.add_html(POINTS_HELP)
             self.new_point = gui.add_text("New point", initial_value="",
                                           hint="x, y, z (exact forms work: sqrt(2)/2, …)")
-            self.add = gui.add_button("＋ Add the point")
+            self.add = gui.add_button("+ Add the point")
             self.add.on_click(self._on_add)
             self.click = gui.add_checkbox("Add points by clicking the body",
                                           initial_value=False,
@@ -128,7 +128,7 @@ class LabPanel:
             self.click.on_update(self._on_arm)
             self.remove_choice = gui.add_dropdown("Point to remove", options=("P1",),
                                                   initial_value="P1")
-            self.remove = gui.add_button("－ Remove the point")
+            self.remove = gui.add_button("− Remove the point")
             self.remove.on_click(self._on_remove)
             self.points_status = _Html(gui)
         self._labels: tuple[str, ...] = ("P1",)

@@ -38,7 +38,7 @@ class NoiseCloud:
             self.remove()
             self._generation += 1
             self._handle = self.scene.add_point_cloud(
-                f"/noise_cloud{self._generation}", pts, PURPLE, point_size=0.012 * size,
+                f"/noise_cloud{self._generation}", pts, PURPLE, point_size=0.005 * size,
                 point_shape="circle", position=position)
             self._size = size
         else:

@@ -180,7 +180,8 @@ def test_the_noise_study_is_seeded_and_follows_the_slider(server: viser.ViserSer
         assert first[1].sum() == 2 * TRIALS  # each bar drawn at both its edges
         assert "measured / rule" in s.lab.panel.noise_words.html
         act(s, "noise", 10.0)
-        assert not np.array_equal(np.array(plot.data[0]), first[0])  # the errors doubled
+        now = [np.array(x) for x in plot.data]  # the errors doubled: the bars or the range
+        assert not (np.array_equal(now[0], first[0]) and np.array_equal(now[1], first[1]))
         assert math.isclose(s.lab.study.rms_error, 2 * study.rms_error, rel_tol=1e-12)
         act(s, "seed", 8)
         other = s.lab.study.estimates
