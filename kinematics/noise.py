@@ -79,14 +79,29 @@ def _rng(seed: int | np.random.Generator) -> np.random.Generator:
                      "seed")
 
 
-def noise_study(points: object, velocities: object, relative_noise: float, *,
-                trials: int = 10_000, seed: int | np.random.Generator = 0,
-                speed_scale: float | None = None) -> NoiseStudy:
-    """Estimate ω from ``trials`` noisy copies of the velocities (module docs).
+@dataclass(frozen=True, slots=True)
+class NoiseTrials:
+    """The noisy trials of one data set and seed per unit of noise (:func:`noise_trials`):
+    the estimates at a noise level are ω + σ·(these errors), so a change of the level alone
+    costs a scaling (:func:`study_at`), not a new draw."""
 
-    Raises :class:`InputError` for malformed input (a negative or non-finite noise, a trial
-    count outside 2 … MAX_TRIALS, no speed scale when every velocity is zero) and
-    :class:`~kinematics.errors.CollinearPointsError` for collinear points (ω undetermined)."""
+    trials: int
+    speed_scale: float
+    omega: np.ndarray
+    unit_errors: np.ndarray
+    """(trials, 3): J⁻¹ Σ r_i × η_ik on the offsets scaled by 2^-``exponent``."""
+    exponent: int
+    J_inv_scaled: np.ndarray
+    """J⁻¹ of the scaled offsets (J⁻¹ itself is this times 2^(-2·exponent))."""
+    spread: float
+    n: int
+
+
+def noise_trials(points: object, velocities: object, *, trials: int = 10_000,
+                 seed: int | np.random.Generator = 0,
+                 speed_scale: float | None = None) -> NoiseTrials:
+    """The seeded trials of :func:`noise_study` before a noise level is chosen (same
+    validation and errors, except the noise level's)."""
     p = as_point_array(points, "points")
     v = as_point_array(velocities, "velocities", 1)
     if p.ndim != 2:
@@ -94,10 +109,6 @@ def noise_study(points: object, velocities: object, relative_noise: float, *,
     if v.shape != p.shape:
         raise InputError(f"expected {p.shape[0]} velocities (one per point), got shape "
                          f"{v.shape}", "velocities")
-    if (not isinstance(relative_noise, (int, float)) or isinstance(relative_noise, bool)
-            or not math.isfinite(relative_noise) or relative_noise < 0):
-        raise InputError(f"expected a finite noise level ≥ 0, got {relative_noise!r}",
-                         "relative_noise")
     if (not isinstance(trials, (int, np.integer)) or isinstance(trials, bool)
             or not 2 <= trials <= MAX_TRIALS):
         raise InputError(f"expected a whole number of trials from 2 to {MAX_TRIALS:,}, got "
@@ -111,7 +122,6 @@ def noise_study(points: object, velocities: object, relative_noise: float, *,
     elif (not isinstance(speed_scale, (int, float)) or not math.isfinite(speed_scale)
           or speed_scale <= 0):
         raise InputError(f"expected a positive finite speed, got {speed_scale!r}", "speed_scale")
-    sigma = float(relative_noise) * float(speed_scale)
     omega = omega_robust(p, v)  # raises CollinearPointsError
     # J and the map η ↦ J⁻¹ Σ r_i × η_i on offsets scaled exactly to size ~1 (no overflow)
     r = p - p.mean(axis=0)
@@ -122,29 +132,59 @@ def noise_study(points: object, velocities: object, relative_noise: float, *,
     # δω = Σ_i J⁻¹[r_i]ₓ η_i: the rows of Mt (3n, 3) are the columns of the J⁻¹[r_i]ₓ
     Mt = np.ascontiguousarray(np.swapaxes(J_inv_s @ cross_product_matrix(r_s), -1, -2)
                               .reshape(3 * n, 3))
+    rng = _rng(seed)
+    eta = rng.standard_normal((int(trials), n, 3))
+    unit = eta.reshape(int(trials), 3 * n) @ Mt
+    return NoiseTrials(trials=int(trials), speed_scale=float(speed_scale), omega=omega,
+                       unit_errors=unit, exponent=e, J_inv_scaled=J_inv_s,
+                       spread=math.sqrt(float(np.sum(r * r)) / n), n=n)
+
+
+def study_at(trials: NoiseTrials, relative_noise: float) -> NoiseStudy:
+    """The study of ``trials`` at a noise level (``relative_noise`` × the speed scale)."""
+    if (not isinstance(relative_noise, (int, float)) or isinstance(relative_noise, bool)
+            or not math.isfinite(relative_noise) or relative_noise < 0):
+        raise InputError(f"expected a finite noise level ≥ 0, got {relative_noise!r}",
+                         "relative_noise")
+    sigma = float(relative_noise) * trials.speed_scale
+    e = trials.exponent
     with np.errstate(over="ignore"):
         k = np.ldexp(sigma, -e)  # σ / 2^e: ω's error per unit of noise
         if not math.isfinite(k):
             raise InputError("the noise's effect on ω is beyond the float64 range: the "
                              "velocities are too large for the points' spread", "relative_noise")
-    rng = _rng(seed)
-    eta = rng.standard_normal((int(trials), n, 3))
-    err = eta.reshape(int(trials), 3 * n) @ Mt
-    err *= k
-    estimates = omega + err
+    err = trials.unit_errors * k
+    estimates = trials.omega + err
     mean = estimates.mean(axis=0)
     dev = estimates - mean
-    cov = dev.T @ dev / (trials - 1)
-    J_inv_diag = np.ldexp(J_inv_s, -2 * e)
-    rho = math.sqrt(float(np.sum(r * r)) / n)
+    cov = dev.T @ dev / (trials.trials - 1)
+    J_inv_diag = np.ldexp(trials.J_inv_scaled, -2 * e)
+    rho, n = trials.spread, trials.n
     return NoiseStudy(
-        trials=int(trials), relative_noise=float(relative_noise), speed_scale=float(speed_scale),
-        sigma=sigma, omega=omega, estimates=estimates, mean=mean, covariance=cov,
-        predicted_covariance=sigma * sigma * J_inv_diag,
+        trials=trials.trials, relative_noise=float(relative_noise),
+        speed_scale=trials.speed_scale, sigma=sigma, omega=trials.omega, estimates=estimates,
+        mean=mean, covariance=cov, predicted_covariance=sigma * sigma * J_inv_diag,
         rms_error=float(np.sqrt(np.mean(np.sum(err * err, axis=1)))),
         predicted_rms_error=sigma * math.sqrt(float(np.trace(J_inv_diag))),
         spread=rho, rule_of_thumb=3.0 / math.sqrt(2.0) * sigma / (rho * math.sqrt(n)),
     )
+
+
+def noise_study(points: object, velocities: object, relative_noise: float, *,
+                trials: int = 10_000, seed: int | np.random.Generator = 0,
+                speed_scale: float | None = None) -> NoiseStudy:
+    """Estimate ω from ``trials`` noisy copies of the velocities (module docs):
+    :func:`study_at` of :func:`noise_trials`.
+
+    Raises :class:`InputError` for malformed input (a negative or non-finite noise, a trial
+    count outside 2 … MAX_TRIALS, no speed scale when every velocity is zero) and
+    :class:`~kinematics.errors.CollinearPointsError` for collinear points (ω undetermined)."""
+    if (not isinstance(relative_noise, (int, float)) or isinstance(relative_noise, bool)
+            or not math.isfinite(relative_noise) or relative_noise < 0):
+        raise InputError(f"expected a finite noise level ≥ 0, got {relative_noise!r}",
+                         "relative_noise")
+    return study_at(noise_trials(points, velocities, trials=trials, seed=seed,
+                                 speed_scale=speed_scale), relative_noise)
 
 
 def error_histogram(study: NoiseStudy, bins: int = 40, upper: float | None = None
@@ -177,4 +217,5 @@ def rule_ratio(study: NoiseStudy) -> float:
     return study.rms_error / study.rule_of_thumb
 
 
-__all__ = ["MAX_TRIALS", "NoiseStudy", "error_histogram", "noise_study", "rule_ratio"]
+__all__ = ["MAX_TRIALS", "NoiseStudy", "NoiseTrials", "error_histogram", "noise_study",
+           "noise_trials", "rule_ratio", "study_at"]

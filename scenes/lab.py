@@ -34,7 +34,14 @@ from kinematics.forward import (
     velocity_field,
 )
 from kinematics.grammar_float import read_text
-from kinematics.noise import NoiseStudy, error_histogram, noise_study, rule_ratio
+from kinematics.noise import (
+    NoiseStudy,
+    NoiseTrials,
+    error_histogram,
+    noise_trials,
+    rule_ratio,
+    study_at,
+)
 from kinematics.picking import first_hit
 from kinematics.screw import screw_axis
 from scenes.lab_panel import FORWARD_FIELDS, LabCallbacks, LabPanel
@@ -138,6 +145,10 @@ class Lab:
         self.seed = 0
         self.study: NoiseStudy | None = None
         self._study_for: tuple[Any, ...] | None = None
+        self._trials: NoiseTrials | None = None
+        """The seeded draws for the data (a change of the level alone only rescales them)."""
+        self._trials_for: tuple[Any, ...] | None = None
+        self._trials_reason = ""
         self._noise_reason = ""
         self._points_message = ""
         self._visible = False
@@ -400,11 +411,16 @@ class Lab:
         if key != self._study_for:
             self._study_for, self.study, self._noise_reason = key, None, ""
             try:
-                self.study = noise_study(state.points(), state.array("velocities"),
-                                         self.noise_percent / 100.0, trials=TRIALS,
-                                         seed=self.seed)
+                if self._trials_for != key[::2]:  # new data or seed: new draws
+                    self._trials_for, self._trials = key[::2], None
+                    self._trials = noise_trials(state.points(), state.array("velocities"),
+                                                trials=TRIALS, seed=self.seed)
+                if self._trials is not None:  # else the data's error is said below
+                    self.study = study_at(self._trials, self.noise_percent / 100.0)
+                else:
+                    self._noise_reason = self._trials_reason
             except KinematicsError as exc:
-                self._noise_reason = f"No noise study for these data: {exc}."
+                self._noise_reason = self._trials_reason = f"No noise study for these data: {exc}."
         study = self.study
         a = results.analysis
         if study is None or a is None or scales is None:

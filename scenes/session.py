@@ -534,7 +534,7 @@ class Session:
 
     def _apply(self, batch: list[_Input]) -> None:
         assert self.state is not None
-        recompute = render = schedule_exact = False
+        recompute = render = schedule_exact = render_lab = False
         poses: list[float] = []
         for item in batch:
             if isinstance(item, _Tick):
@@ -565,7 +565,9 @@ class Session:
                     changed = self._apply_lab(item)
                     recompute |= changed
                     schedule_exact |= changed
-                    render = True
+                    lab_only = item.action in ("noise", "seed") and not changed
+                    render_lab |= lab_only
+                    render |= not lab_only  # the noise alone: only the lab's parts
                 continue
             if isinstance(item, _Snap):
                 if item.epoch == self._epoch and not self.solving:
@@ -656,6 +658,10 @@ class Session:
             self._render()
             now = time.perf_counter()
             self.timing.samples.extend(now - t for t in poses)
+        elif render_lab and self.results is not None:
+            with self.client.atomic():
+                self.lab.show(self.state, self.results, self.view.scales, self.panel.units)
+            self.client.flush()
 
     def _apply_pose(self, pose: _Pose) -> bool:
         """A handle's pose into the data; True if the data changed."""

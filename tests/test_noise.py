@@ -18,7 +18,14 @@ from hypothesis import strategies as st
 
 from kinematics import CollinearPointsError, InputError, omega_robust
 from kinematics.forward import velocity_field
-from kinematics.noise import MAX_TRIALS, error_histogram, noise_study, rule_ratio
+from kinematics.noise import (
+    MAX_TRIALS,
+    error_histogram,
+    noise_study,
+    noise_trials,
+    rule_ratio,
+    study_at,
+)
 from tests.rigid import random_rigid_motion, random_rotation
 
 seeds = st.integers(0, 2**32 - 1)
@@ -207,3 +214,20 @@ def test_the_rule_ratio_and_histogram_without_noise() -> None:
         error_histogram(s, 0)
     with pytest.raises(InputError):
         error_histogram(s, 5, upper=-1.0)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=seeds, n=st.integers(3, 12), levels=st.lists(
+    st.sampled_from([0.0, 1e-4, 0.01, 0.2, 3.0]), min_size=1, max_size=4))
+def test_one_draw_rescaled_is_the_study_at_each_level(seed, n, levels) -> None:
+    """What the app's slider does: the seeded draws kept, each level's study is exactly the
+    one a fresh noise_study gives."""
+    m = random_rigid_motion(seed, n, 1.0)
+    trials = noise_trials(m.points, m.velocities, trials=300, seed=seed)
+    for level in levels:
+        a = study_at(trials, level)
+        b = noise_study(m.points, m.velocities, level, trials=300, seed=seed)
+        assert np.array_equal(a.estimates, b.estimates) and a.rms_error == b.rms_error
+        assert np.array_equal(a.covariance, b.covariance) and a.sigma == b.sigma
+    with pytest.raises(InputError):
+        study_at(trials, -1.0)
