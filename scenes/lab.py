@@ -167,6 +167,16 @@ class Lab:
         if not visible:
             self.cloud.hide()
 
+    @property
+    def visible(self) -> bool:
+        """The folders are shown (Explore, a point motion)."""
+        return self._visible
+
+    def close(self) -> None:
+        """The session ends: let the trials and the data go."""
+        self.study = self._trials = None
+        self._study_for = self._trials_for = None
+
     def clicked(self, origin: np.ndarray, direction: np.ndarray) -> None:
         """A click on the body (viser's event loop): recorded, applied by the worker."""
         if self.armed:

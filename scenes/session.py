@@ -347,7 +347,6 @@ class Session:
             after = self.panel.order_after_results
             self.lab = Lab(client, lambda item: self._put(item.key, dataclasses.replace(
                 item, epoch=self._epoch)), orders=(after(1 / 12), after(1 / 6), after(1 / 4)))
-            self.view.set_body_click(self.lab.clicked)
             self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
@@ -476,6 +475,7 @@ class Session:
             self.state = self.results = self.exact = None
             self.errors.clear()
             self._body = None
+        self.lab.close()
         exact_jobs.cancel(self)
         exact_jobs.cancel(self._derivation_owner)
         exact_jobs.cancel(self._typeset_owner)
@@ -801,6 +801,7 @@ class Session:
             self.snap_panel.set_visible(not self.solving and not self.state.wrench)
             self.sweep_panel.set_visible(not self.solving and not self.state.wrench)
             self.lab.reset(visible=not self.solving and not self.state.wrench)
+            self._arm_body_click()
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving
             self._sweep_for = self._sweep = None
@@ -966,12 +967,20 @@ class Session:
                                 thickness=1.6 if self.view.present else 1.0)
         return True
 
+    def _arm_body_click(self) -> None:
+        """The body takes clicks only while "Add points by clicking the body" is ticked (a
+        clickable mesh would take the pointer from the drag handles over it)."""
+        self.view.set_body_click(self.lab.clicked if self.lab.armed and self.lab.visible
+                                 else None)
+
     def _apply_lab(self, item: LabInput) -> bool:
         """An input of the lab's folders (forward motion, points, noise); True if the data
         changed. Points added or removed resize the fields and the scene in place."""
         assert self.state is not None
         change = self.lab.apply(item, self.state, self.results,
                                 self._body.mesh if self._body is not None else None)
+        if item.action == "arm":
+            self._arm_body_click()
         if item.action == "forward":
             self.panel.set_disabled("velocities", self.lab.forward_on)
             if self.lab.forward_on and self.drag_mode != DRAG_POINTS:
