@@ -33,6 +33,7 @@ if its key is still the data's. Typed text is read without sympy
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import math
@@ -66,9 +67,10 @@ from scenes.ellipsoid_view import EllipsoidView
 from scenes.exercise_panel import ExerciseCallbacks
 from scenes.export import problem_json, solution_page
 from scenes.identities_panel import IdentitiesCallbacks, IdentitiesPanel, WrenchPanel
+from scenes.lab import Lab, LabInput
 from scenes.motion_panel import MotionCallbacks, MotionPanel
 from scenes.motion_view import MotionView
-from scenes.panel import Panel, PanelCallbacks
+from scenes.panel import Panel, PanelCallbacks, set_value
 from scenes.player import TICK_HZ, Player, Refusal, Track, track_of
 from scenes.presets import PresetError, preset_from_upload
 from scenes.results_html import esc, field_label
@@ -372,14 +374,14 @@ class Session:
         """Label layouts done for camera moves (for tests and benchmarks)."""
         self.show_ellipsoid = False
         self.check_along = False
+        """Compare J̇, J̈ with finite differences while the motion plays (costs a panel
+        update every few frames: off unless asked for, or the preset opens the identities)."""
         self.identities_live = False
+        """Compute the identities on every render (the preset opens their folder, or the
+        student asked: a closed folder costs a drag nothing)."""
         self.wrench_live = False
         self._ellipsoid_for: tuple[bytes, InertiaEllipsoid | None] | None = None
         """J's ellipsoid of the points (by their bytes): a velocity drag does not redo it."""
-        """Compute the identities on every render (the preset opens their folder, or the
-        student asked: a closed folder costs a drag nothing)."""
-        """Compare J̇, J̈ with finite differences while the motion plays (costs a panel
-        update every few frames: off unless asked for, or the preset opens the identities)."""
         self._inertia_track: InertiaTrack | None = None
         """J along the playing motion, every :data:`FD_EVERY`-th instant (Exercise 8.9)."""
         with self.lock:
@@ -417,10 +419,13 @@ class Session:
                 ellipsoid=lambda on: self._put(("ellipsoid",), _Toggle("ellipsoid", bool(on))),
                 along=lambda on: self._put(("along",), _Toggle("along", bool(on))),
                 live=lambda on: self._put(("live",), _Toggle("live", bool(on)))),
-                order=self.panel.order_after_results(1 / 6))
+                order=self.panel.order_after_results(0.3))
             self.wrench_panel = WrenchPanel(
                 client.gui, lambda on: self._put(("wrench_live",), _Toggle("wrench", bool(on))),
-                order=self.panel.order_after_results(1 / 6))
+                order=self.panel.order_after_results(0.31))
+            after = self.panel.order_after_results
+            self.lab = Lab(client, lambda item: self._put(item.key, dataclasses.replace(
+                item, epoch=self._epoch)), orders=(after(1 / 12), after(1 / 6), after(1 / 4)))
             self.sweep_panel = SweepPanel(client.gui, SweepCallbacks(
                 axis=lambda a: self._put(("sweep", "axis"), _Sweep(str(a), None)),
                 angle=lambda d: self._put(("sweep", "angle"), _Sweep(None, float(d)))),
@@ -586,6 +591,7 @@ class Session:
             self.state = self.results = self.exact = None
             self.errors.clear()
             self._body = None
+        self.lab.close()
         exact_jobs.cancel(self)
         exact_jobs.cancel(self._derivation_owner)
         exact_jobs.cancel(self._typeset_owner)
@@ -644,7 +650,7 @@ class Session:
 
     def _apply(self, batch: list[_Input]) -> None:
         assert self.state is not None
-        recompute = render = schedule_exact = False
+        recompute = render = schedule_exact = render_lab = False
         poses: list[float] = []
         for item in batch:
             if isinstance(item, _Tick):
@@ -687,6 +693,15 @@ class Session:
             if isinstance(item, _Strain):
                 if item.epoch == self._epoch and not self.solving and self._apply_strain():
                     recompute = render = True
+                continue
+            if isinstance(item, LabInput):
+                if item.epoch == self._epoch and not self.solving and not self.state.wrench:
+                    changed = self._apply_lab(item)
+                    recompute |= changed
+                    schedule_exact |= changed
+                    lab_only = item.action in ("noise", "seed") and not changed
+                    render_lab |= lab_only
+                    render |= not lab_only  # the noise alone: only the lab's parts
                 continue
             if isinstance(item, _Snap):
                 if item.epoch == self._epoch and not self.solving:
@@ -773,6 +788,8 @@ class Session:
                 if item == "accelerations":
                     self.show_accelerations = True
                 recompute = render = True
+        if recompute and self.lab.forward_on:
+            self.state = self.lab.drive(self.state)  # the motion sets the velocities
         if schedule_exact:
             self._request_exact()
         if recompute:
@@ -781,6 +798,10 @@ class Session:
             self._render()
             now = time.perf_counter()
             self.timing.samples.extend(now - t for t in poses)
+        elif render_lab and self.results is not None:
+            with self.client.atomic():
+                self.lab.show(self.state, self.results, self.view.scales, self.panel.units)
+            self.client.flush()
 
     def _apply_pose(self, pose: _Pose) -> bool:
         """A handle's pose into the data; True if the data changed."""
@@ -929,6 +950,8 @@ class Session:
             self.wrench_panel.open_as(preset.opens == "wrench")
             self.wrench_live = self.wrench_panel.live_on
             self.wrench_panel.set_visible(not self.solving and self.state.wrench)
+            self.lab.reset(visible=not self.solving and not self.state.wrench)
+            self._arm_body_click()
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving
             self._sweep_for = self._sweep = None
@@ -1226,6 +1249,41 @@ class Session:
                                 thickness=1.6 if self.view.present else 1.0)
         return True
 
+    def _arm_body_click(self) -> None:
+        """The body takes clicks only while "Add points by clicking the body" is ticked (a
+        clickable mesh would take the pointer from the drag handles over it)."""
+        self.view.set_body_click(self.lab.clicked if self.lab.armed and self.lab.visible
+                                 else None)
+
+    def _apply_lab(self, item: LabInput) -> bool:
+        """An input of the lab's folders (forward motion, points, noise); True if the data
+        changed. Points added or removed resize the fields and the scene in place."""
+        assert self.state is not None
+        change = self.lab.apply(item, self.state, self.results,
+                                self._body.mesh if self._body is not None else None)
+        if item.action == "arm":
+            self._arm_body_click()
+        if item.action == "forward":
+            self.panel.set_disabled("velocities", self.lab.forward_on)
+            if self.lab.forward_on and self.drag_mode != DRAG_POINTS:
+                self.drag_mode = DRAG_POINTS  # the velocities follow the points
+                set_value(self.panel.drag, DRAG_POINTS)
+        if change is None:
+            return False
+        if self.player is not None:
+            self._stop_motion()
+        self._drop_snap()
+        n = self.state.n
+        self.state = change.state
+        if change.state.n != n:
+            if change.removed is not None:  # later points moved up: older inputs are stale
+                self._epoch += 1
+                self.errors = {k: e for k, e in self.errors.items() if k[1] < change.removed}
+            self._dragging = None
+            self.view.resize(self.state, self.drag_mode)
+            self.panel.resize(self.state, change.removed)
+        return True
+
     def _drop_snap(self) -> None:
         """The data changed after a snap (or it was undone): no ghosts, nothing to undo."""
         self._snap_undo = None
@@ -1396,6 +1454,7 @@ class Session:
             self.panel.show_derivation(self._derivation(frame))
             self._show_sweep()
             self._show_identities()
+            self.lab.show(frame.state, frame.results, self.view.scales, self.panel.units)
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.client.flush()
