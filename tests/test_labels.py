@@ -4,6 +4,8 @@ and a viewport. Plus the layout the app really produces for every preset.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import viser
@@ -231,7 +233,8 @@ def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
                 assert vecs is not None
                 drawn = {v.vector_labels[i].text for i in range(s.state.n)
                          if np.linalg.norm(v.scales.vector * vecs[i]) >= 1e-4 * v.scales.size}
-                assert drawn == {t for t in texts if t.startswith(symbol)}, (pid, texts)
+                names = {t for t in texts if re.fullmatch(re.escape(symbol) + r"(\d+|\(.*\))", t)}
+                assert drawn == names, (pid, texts)  # not "n_min (least moment)": no arrow name
                 preset = PRESETS[pid]
                 for mark, _ in preset.marks:
                     assert mark in texts, (pid, mark, texts)
