@@ -994,7 +994,7 @@ class Session:
             self.identities_panel.show(None, False, results.error or "No result for these data.")
             self.ellipsoid_view.hide()
             return
-        if self.player is None or self._inertia_track is None:
+        if self.player is None:  # while it plays (or is paused) it is where the body is
             self._show_ellipsoid(a.points)
         if not self.identities_live:
             self.identities_panel.show(None, False, LIVE_OFF)
@@ -1048,10 +1048,11 @@ class Session:
         """A frame of the playing motion: the finite-difference check of J̇ and J̈ at the
         nearest computed instant before it, and J's ellipsoid moved with the body."""
         fd = self._inertia_track
-        if fd is None or self.state is None:
+        if self.state is None:
             return
-        j = min(len(fd.times) - 1, k // FD_EVERY)
-        self.identities_panel.show_motion(fd, j, float(fd.times[j]), self._time_unit())
+        if fd is not None:
+            j = min(len(fd.times) - 1, k // FD_EVERY)
+            self.identities_panel.show_motion(fd, j, float(fd.times[j]), self._time_unit())
         if self.show_ellipsoid:
             self._show_ellipsoid(self.state.points(), track.rotations[k], track.translations[k])
 

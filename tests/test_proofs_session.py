@@ -187,3 +187,21 @@ def test_a_bad_opens_field_is_named(tmp_path) -> None:
     with pytest.raises(PresetError, match=r"opens.*identities, inertia, wrench"):
         load_preset(bad)
 
+
+
+def test_the_ellipsoid_turns_with_the_body_without_the_check(server: viser.ViserServer) -> None:
+    with make_session(server, "demo-8.9-inertia") as s:
+        s.identities_panel.callbacks.along(False)  # what the checkbox calls
+        assert s.wait_idle()
+        click(s.motion_panel.play, s)
+        try:
+            assert s._inertia_track is None
+            before = tuple(s.ellipsoid_view._handle.wxyz)
+            s.player._since -= 2.0  # type: ignore[union-attr]
+            s._tick()
+            assert s.wait_idle()
+            assert tuple(s.ellipsoid_view._handle.wxyz) != before
+            assert s.identities_panel.motion.html == ""
+        finally:
+            click(s.motion_panel.play, s)
+            _TICKER.remove(s)
