@@ -14,10 +14,14 @@ File format (every table and field; unknown fields are refused, to catch typos):
                                  # examples and demos in Explore)
     number = "8.2.1 (c)"         # as the book numbers it; sorted naturally
     title = "..."
+    menu = "..."                 # optional: the short title shown in the preset menu (at most
+                                 # MENU_MAX characters; default: title); title is the heading
     summary = "..."              # the situation and what to find
     units = { length = "m", velocity = "m/s" }   # optional; also acceleration,
                                  # angular_velocity, angular_acceleration, force, moment
     reconstructed = "..."        # optional: what was reconstructed (figures not in the text)
+    marks = [{ label = "M", at = ["0", "sqrt(3)/2", "0"] }]   # optional: other points the
+                                 # questions name (not data: marked and labelled in the scene)
     opens = "identities"         # optional: a folder of the panel opened at the start, one
                                  # of OPENS: identities (Exercises 8.4, 8.5, 8.9: both sides
                                  # of each identity, live) | inertia (the same, with J's
@@ -117,13 +121,18 @@ __all__ = [
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
 
 KINDS = ("example", "exercise", "demo")
+MENU_MAX = 28
+"""Longest short title (``menu``). The built-in presets' menu texts ("Example 8.2.1 (a) — "
+and the title) fit the menu's box at 1280×720 and in presentation mode at 1920×1080, as
+measured in the browser by tests/test_present_browser.py; about 45 characters fit."""
 DATA_KINDS = ("velocities", "accelerations", "moments")
 """The per-point data a preset may give besides the points (a part may ask for them)."""
 UNIT_KEYS = ("length", "velocity", "acceleration", "angular_velocity",
              "angular_acceleration", "force", "moment")
 
-_TOP_KEYS = ("id", "kind", "number", "title", "summary", "units", "reconstructed", "opens",
-             "body", "data", "parts")
+_TOP_KEYS = ("id", "kind", "number", "title", "menu", "summary", "units", "reconstructed", "marks",
+             "opens", "body", "data", "parts")
+_MARK_KEYS = ("label", "at")
 OPENS = ("identities", "inertia", "wrench")
 """The panel folders a preset may open at its start (``opens``)."""
 _DATA_KEYS = ("labels", "points", "velocities", "accelerations", "moments", "fixed_point")
@@ -149,6 +158,8 @@ class Preset:
     kind: str
     number: str
     title: str
+    menu: str
+    """The preset menu's short title (the file's ``menu``, else its ``title``)."""
     summary: str
     units: Mapping[str, str]
     reconstructed: str | None
@@ -171,6 +182,8 @@ class Preset:
     fixed_point_exact: tuple[Exact, ...] | None
     parts: tuple[Part, ...]
     path: Path
+    marks: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+    """Other points the questions name (label, position): drawn and labelled, not data."""
     opens: str | None = None
     """A folder of the panel opened at the start (one of :data:`OPENS`), or None."""
 
@@ -330,6 +343,12 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     kind = choice(ctx, require(ctx, doc, "kind", ""), KINDS, "kind")
     book_number = string(ctx, require(ctx, doc, "number", ""), "number")
     title = string(ctx, require(ctx, doc, "title", ""), "title")
+    menu = title
+    if "menu" in doc:
+        menu = string(ctx, doc["menu"], "menu").strip()
+        if not menu or len(menu) > MENU_MAX:
+            raise ctx.error("menu", f"expected 1 to {MENU_MAX} characters (the menu's box "
+                                    f"shows no more), got {len(menu)}")
     summary = string(ctx, require(ctx, doc, "summary", ""), "summary")
 
     units: dict[str, str] = {}
@@ -383,6 +402,20 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
     # ---- body
     body = _body(ctx, table(ctx, require(ctx, doc, "body", ""), "body"), path)
 
+    marks = []
+    if "marks" in doc:
+        marks_raw = doc["marks"]
+        if not isinstance(marks_raw, list):
+            raise ctx.error("marks", f"expected a list of {{ label, at }} tables, got "
+                                     f"{describe(marks_raw)}")
+        for i, mraw in enumerate(marks_raw):
+            mtable = table(ctx, mraw, f"marks[{i}]")
+            check_keys(ctx, mtable, _MARK_KEYS, f"marks[{i}]")
+            mlabel = string(ctx, require(ctx, mtable, "label", f"marks[{i}]"),
+                            f"marks[{i}].label")
+            at, _, _ = triple(ctx, require(ctx, mtable, "at", f"marks[{i}]"), f"marks[{i}].at")
+            marks.append((mlabel, (float(at[0]), float(at[1]), float(at[2]))))
+
     # ---- parts
     parts_raw = require(ctx, doc, "parts", "")
     if not isinstance(parts_raw, list) or not parts_raw:
@@ -406,7 +439,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         parts.append(part)
 
     return Preset(
-        id=pid, kind=kind, number=book_number, title=title, summary=summary,
+        id=pid, kind=kind, number=book_number, title=title, menu=menu, summary=summary,
         units=MappingProxyType(units),
         reconstructed=reconstructed, body=body, labels=labels,
         points=points, velocities=vecs["velocities"][0],
@@ -417,7 +450,7 @@ def _build(doc: dict, path: Path, ctx: Ctx) -> Preset:
         points_exact=points_exact, velocities_exact=vecs["velocities"][1],
         accelerations_exact=vecs["accelerations"][1], moments_exact=vecs["moments"][1],
         fixed_point_exact=fixed_exact,
-        parts=tuple(parts), path=path, opens=opens,
+        parts=tuple(parts), path=path, marks=tuple(marks), opens=opens,
     )
 
 
