@@ -41,7 +41,7 @@ from kinematics.derivation import derive
 from kinematics.display import exact_text, mathml, mathml_row_vector, vector_text
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.expressions import parse_expression
-from scenes.presets import PresetError, load_preset
+from scenes.presets import PresetError, preset_from_source
 from scenes.solve_html import answer_html, given_rows, solution_html
 from scenes.state import (
     DerivationKey,
@@ -187,7 +187,7 @@ def compute_derivation(key: DerivationKey, budget: float | None = None) -> Exact
 
 
 def _typeset(key: TypesetKey) -> PresetTypeset:
-    preset = load_preset(key[2])
+    preset = preset_from_source(key[2], (key[3], key[4]) if len(key) == 5 else None)
     if preset.id != key[1]:
         raise PresetError(f"{key[2]} holds {preset.id}, not {key[1]}")
     rows = given_rows(preset)

@@ -75,6 +75,7 @@ File format (every table and field; unknown fields are refused, to catch typos):
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import tomllib
 from collections.abc import Mapping
@@ -186,6 +187,9 @@ class Preset:
     """Other points the questions name (label, position): drawn and labelled, not data."""
     opens: str | None = None
     """A folder of the panel opened at the start (one of :data:`OPENS`), or None."""
+    uploaded: tuple[str, str] | None = None
+    """For a file uploaded into a tab (:func:`preset_from_upload`): its name and text, which
+    a worker process reads again (:func:`preset_from_source`); None for a file on disk."""
 
     def unit(self, quantity: str) -> str:
         """The unit of ``quantity`` (a key of ``units``), ``""`` when unitless."""
@@ -266,7 +270,16 @@ def preset_from_upload(name: str, raw: bytes) -> Preset:
         raise PresetError("a mesh file cannot come with an uploaded preset: describe the body "
                           "by its shape (box, ball, plate, …) or use `--presets-dir`", base,
                           "body.file")
-    return _build(doc, (Path("/uploaded") / base), Ctx(base))
+    preset = _build(doc, (Path("/uploaded") / base), Ctx(base))
+    return dataclasses.replace(preset, uploaded=(base, raw.decode("utf-8")))
+
+
+def preset_from_source(path: str, uploaded: tuple[str, str] | None) -> Preset:
+    """The preset again, in another process: from its file, or from an upload's name and
+    text (:attr:`Preset.uploaded`)."""
+    if uploaded is None:
+        return load_preset(path)
+    return preset_from_upload(uploaded[0], uploaded[1].encode("utf-8"))
 
 
 def load_teacher_presets(folder: str | Path, known: Mapping[str, Preset]

@@ -367,13 +367,19 @@ class ExactDerivation:
     complete: bool = True
 
 
-TypesetKey = tuple[str, str, str]
+TypesetKey = tuple[str, ...]
+"""("typeset", id, path) or, for an uploaded file, ("typeset", id, path, name, text)."""
 """An exercise preset's earned answers typeset: ``("typeset", preset id, preset file)``."""
 
 
 def typeset_key(preset: Preset) -> TypesetKey | None:
-    """The key of ``preset``'s typeset answers (None: it has no parts)."""
-    return ("typeset", preset.id, str(preset.path)) if preset.parts else None
+    """The key of ``preset``'s typeset answers (None: it has no parts): its id and file, or,
+    for a file uploaded into a tab, its name and text (the worker reads it from the key)."""
+    if not preset.parts:
+        return None
+    if preset.uploaded is not None:
+        return ("typeset", preset.id, str(preset.path), *preset.uploaded)
+    return ("typeset", preset.id, str(preset.path))
 
 
 @dataclass(frozen=True)

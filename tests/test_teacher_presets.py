@@ -137,3 +137,19 @@ def test_preset_from_upload_refuses_like_the_folder_loader() -> None:
             'points = [["0", "0", "0"], ["0", "1", "0"], ["0", "1", "1"]]',
             'points = [["0", "0", "0"], ["0", "1", "0"]]').encode())
     assert err.value.file == "two.toml" and err.value.field.startswith("data")
+
+
+def test_an_uploaded_exercise_is_typeset_by_a_worker_from_its_text() -> None:
+    """The worker process has no file for an upload: the typeset job carries the file's name
+    and text (it read the path "/uploaded/…" before, failed and left the parts in decimals)."""
+    from scenes.exact_worker import typeset_preset
+    from scenes.state import typeset_key
+
+    text = (PRESETS_DIR / "exercise-8.1.toml").read_text(encoding="utf-8").replace(
+        'id = "exercise-8.1"', 'id = "my-tetra"')
+    preset = preset_from_upload("my-tetra.toml", text.encode("utf-8"))
+    key = typeset_key(preset)
+    assert key is not None and key[3:] == ("my-tetra.toml", text)
+    typeset = typeset_preset(key)
+    assert set(typeset.answers) == {part.label for part in preset.parts}
+    assert "<math" in typeset.answers["a"]
