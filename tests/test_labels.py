@@ -370,11 +370,11 @@ def test_the_vectorised_layout_follows_the_rule(spec: list[tuple[float, float, i
 
 def camera_wxyz(projection: Projection) -> tuple[float, float, float, float]:
     """The orientation viser would report for ``projection`` (camera → world, OpenCV axes)."""
+    from viser import transforms
+
     rotation = np.column_stack([projection.right, -projection.up, projection.forward])
-    w = np.sqrt(max(0.0, 1 + np.trace(rotation))) / 2
-    return (float(w), float((rotation[2, 1] - rotation[1, 2]) / (4 * w)),
-            float((rotation[0, 2] - rotation[2, 0]) / (4 * w)),
-            float((rotation[1, 0] - rotation[0, 1]) / (4 * w)))
+    w, x, y, z = transforms.SO3.from_matrix(rotation).wxyz
+    return float(w), float(x), float(y), float(z)
 
 
 def orbited(projection: Projection, target: np.ndarray, angle: float) -> Projection:

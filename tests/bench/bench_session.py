@@ -83,16 +83,9 @@ def wire_size(messages: list[Any]) -> tuple[int, int]:
     return 16 + len(zstandard.ZstdCompressor(level=1).compress(inner)) + raw, len(inner) + raw
 
 
-def camera_wxyz(projection: Any) -> tuple[float, float, float, float]:
-    """The orientation viser reports for a camera (camera → world, OpenCV axes)."""
-    rotation = np.column_stack([projection.right, -projection.up, projection.forward])
-    w = np.sqrt(max(0.0, 1 + np.trace(rotation))) / 2
-    return (float(w), float((rotation[2, 1] - rotation[1, 2]) / (4 * w)),
-            float((rotation[0, 2] - rotation[2, 0]) / (4 * w)),
-            float((rotation[1, 0] - rotation[0, 1]) / (4 * w)))
-
-
 def measure_camera(s: Any, rec: Recorder, steps: int) -> str:
+    from tests.test_labels import camera_wxyz
+
     view = s.view
     if not hasattr(view, "follow_camera"):
         return "n/a"
