@@ -113,6 +113,9 @@ class LabPanel:
             self.forward_status = _Html(gui)
         self._field_text: dict[str, str] = {k: "" for k in FORWARD_FIELDS}
         self._field_marked: dict[str, bool] = {}
+        self._seen: dict[str, str] = {}
+        """The session's text of each field when last shown: a field is written only when
+        that changes (never to take back what a student typed and the session dropped)."""
         # ---- the points
         self.points_folder = gui.add_folder("Points (add, remove)", expand_by_default=False,
                                             order=o_pts)
@@ -220,6 +223,9 @@ class LabPanel:
                 handle.label = f"{label} ⚠" if marked else label
                 self._field_marked[name] = marked
             text = texts.get(name, "")
+            if text == self._seen.get(name, ""):
+                continue  # the session's text is unchanged: the field keeps what was typed
+            self._seen[name] = text
             if not marked and text != self._field_text.get(name):
                 set_value(handle, text)
                 self._field_text[name] = text
