@@ -134,6 +134,7 @@ class Lab:
         ), orders=orders)
         self.cloud = NoiseCloud(client.scene)
         self._put = put
+        self._taken: tuple[str, ...] = ()
         self.forward_on = False
         self.kind = "twist"
         self.texts: dict[str, str] = {}
@@ -155,9 +156,11 @@ class Lab:
 
     # ---- per preset ----------------------------------------------------------------------
 
-    def reset(self, visible: bool) -> None:
+    def reset(self, visible: bool, taken: tuple[str, ...] = ()) -> None:
         """A preset (or a mode) was loaded: the data are the file's (no forward motion);
-        the folders shown in Explore for point motions only (they would answer parts)."""
+        the folders shown in Explore for point motions only (they would answer parts).
+        ``taken``: names a new point must not get (the body points the preset marks)."""
+        self._taken = taken
         self.forward_on = False
         self.errors.clear()
         self._points_message = ""
@@ -372,7 +375,7 @@ class Lab:
                                      fit.centroid_velocity, fit.centroid_acceleration,
                                      p[None])[0]
             entries["accelerations"] = VectorEntry(format_vector(acc), acc, None)
-        label = state.new_label()
+        label = state.new_label(self._taken)
         self._points_message = f"✔ Added {label} at {_vec(p)}."
         return Change(state.with_point(label, entries))
 

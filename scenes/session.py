@@ -950,7 +950,8 @@ class Session:
             self.wrench_panel.open_as(preset.opens == "wrench")
             self.wrench_live = self.wrench_panel.live_on
             self.wrench_panel.set_visible(not self.solving and self.state.wrench)
-            self.lab.reset(visible=not self.solving and not self.state.wrench)
+            self.lab.reset(visible=not self.solving and not self.state.wrench,
+                           taken=tuple(text.split()[0] for text, _ in preset.marks if text))
             self._arm_body_click()
             # Solve mode: the data and the derivation may answer parts (no export).
             self.export_problem.visible = self.export_solution.visible = not self.solving

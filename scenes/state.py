@@ -12,7 +12,7 @@ the text of its field and the canonical text of its exact form), :class:`Results
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Hashable, Mapping
+from collections.abc import Collection, Hashable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -153,10 +153,12 @@ class State:
             del entries[index]
         return new
 
-    def new_label(self) -> str:
-        """A label for one more point: P<n+1>, or the next P<k> not taken."""
+    def new_label(self, taken: Collection[str] = ()) -> str:
+        """A label for one more point: P<n+1>, or the next P<k> that neither a point nor
+        ``taken`` (the names of the body points a question marks, such as Exercise 8.1's P4)
+        already has."""
         k = self.n + 1
-        while f"P{k}" in self.labels:
+        while f"P{k}" in self.labels or f"P{k}" in taken:
             k += 1
         return f"P{k}"
 

@@ -40,7 +40,8 @@ def test_adding_a_point_adds_a_field_an_arrow_and_the_motions_velocity(
         before = s.state
         assert s.lab.panel.points_folder.visible and arrows(s) == 3
         act(s, "add_point", "1/2, 1/2, 1")
-        assert s.state.n == 4 and s.state.labels[-1] == "P4"
+        # P5, not P4: P4 is the corner (1, 1, 0) the question names (a mark of the scene)
+        assert s.state.n == 4 and s.state.labels[-1] == "P5"
         assert s.state.vectors["points"][3].exact == ("1/2", "1/2", "1")  # typed: exact kept
         fit = snap_to_rigid(before.points(), before.array("velocities"))
         want = velocity_field(fit.omega, fit.centroid, fit.centroid_velocity,
@@ -50,14 +51,15 @@ def test_adding_a_point_adds_a_field_an_arrow_and_the_motions_velocity(
         assert a.velocity.compatible and np.allclose(a.omega, fit.omega, atol=1e-12)
         # the panel: a field per kind for the new point, with its text; the scene: its
         # sphere, label, handle and arrow
-        assert s.panel.fields[("velocities", 3)].label == "ṗ4"
+        assert s.panel.fields[("velocities", 3)].label == "ṗ5"
         assert s.panel.fields[("points", 3)].value == "1/2, 1/2, 1"
         assert s.panel.fields[("velocities", 3)].value == s.state.vectors["velocities"][3].text
         assert (s.panel.fields[("points", 2)].order < s.panel.fields[("points", 3)].order
                 < s.panel.fields[("velocities", 0)].order)
         assert len(s.view.point_nodes) == 4 and len(s.view.gizmos) == 4
-        assert s.view.point_labels[3].text == "P4" and arrows(s) == 4
-        assert "4 points: P1, P2, P3, P4" in s.lab.panel.points_status.html
+        assert s.view.point_labels[3].text == "P5" and arrows(s) == 4
+        assert s.view.vector_labels[3].text == "ṗ5"
+        assert "4 points: P1, P2, P3, P5" in s.lab.panel.points_status.html
         # the new handle drags the new point's velocity
         tip = s.view.gizmo_position("velocities", 3, s.state)
         fire_gizmo(s, 3, tip + np.array([0.0, 0.0, 0.1]), "end")
@@ -71,12 +73,13 @@ def test_removing_a_point_moves_the_later_ones_up(server: viser.ViserServer) -> 
         assert s.state.n == 5
         handles = list(s.view.gizmos[:4])
         act(s, "remove_point", 1)  # P2
-        assert s.state.labels == ["P1", "P3", "P4", "P5"]
+        assert s.state.labels == ["P1", "P3", "P5", "P6"]  # P4 is the preset's marked corner
         assert np.array_equal(s.state.points()[1], [0, 1, 1])
         assert len(s.panel.fields) == 2 * 4 and ("points", 4) not in s.panel.fields
         assert s.panel.fields[("points", 1)].label == "p3"
         assert s.view.gizmos == handles  # kept, moved to the points now at their index
-        assert [n.text for n in s.view.point_labels] == ["P1", "P3", "P4", "P5"]
+        assert [n.text for n in s.view.point_labels] == ["P1", "P3", "P5", "P6"]
+        assert [n.text for n in s.view.vector_labels] == ["ṗ1", "ṗ3", "ṗ5", "ṗ6"]
         assert s.panel.fields[("points", 1)].value == s.state.vectors["points"][1].text
         assert "Removed P2" in s.lab.panel.points_status.html
 

@@ -65,16 +65,16 @@ def test_adding_a_point_adds_an_arrow_and_a_field(open_page: Any, screenshot_dir
     box.fill("1, 1, 1")
     box.press("Enter")
     page.get_by_role("button", name="+ Add the point").click()
-    field_label_locator(page, "ṗ4").first.wait_for()
-    page.get_by_text("Added P4").wait_for()
+    field_label_locator(page, "ṗ5").first.wait_for()
+    page.get_by_text("Added P5").wait_for()
     page.wait_for_timeout(1500)  # the new arrow drawn
     assert changed(before, scene_pixels(page)) > 300
     state = state_from_preset(PRESETS["example-8.2.1c"])
     fit = snap_to_rigid(state.points(), state.array("velocities"))
     want = velocity_field(fit.omega, fit.centroid, fit.centroid_velocity, [[1.0, 1.0, 1.0]])[0]
-    shown, _ = read_vector_text(text_box(page, "ṗ4").input_value(), "ṗ4")
+    shown, _ = read_vector_text(text_box(page, "ṗ5").input_value(), "ṗ5")
     assert np.allclose(shown, want, atol=1e-3)
-    assert text_box(page, "p4").input_value() == "1, 1, 1"
+    assert text_box(page, "p5").input_value() == "1, 1, 1"
     page.screenshot(path=str(screenshot_dir / "points-8.2.1c.png"))
 
 
@@ -148,12 +148,12 @@ def test_a_click_on_the_body_adds_a_point_there(open_page: Any, screenshot_dir: 
     page.wait_for_timeout(1000)
     x, y = project(page, eye, target, spot)
     page.mouse.click(x, y)
-    page.get_by_text("Added P4").wait_for()
-    text = page.get_by_text("Added P4").inner_text()
+    page.get_by_text("Added P5").wait_for()
+    text = page.get_by_text("Added P5").inner_text()
     found = re.search(r"at \(([^)]*)\)", text)
     assert found, text
     got = np.array([float(t.replace("−", "-")) for t in found.group(1).split(",")])
     assert abs(np.dot(got - center, normal)) < 1e-6  # on that face
     assert np.linalg.norm(got - spot) < 0.05, (got, spot)  # where the mouse was
-    field_label_locator(page, "ṗ4").first.wait_for()
+    field_label_locator(page, "ṗ5").first.wait_for()
     page.screenshot(path=str(screenshot_dir / "click-8.2.1c.png"))
