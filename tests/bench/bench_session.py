@@ -84,11 +84,10 @@ def wire_size(messages: list[Any]) -> tuple[int, int]:
 
 
 def measure_camera(s: Any, rec: Recorder, steps: int) -> str:
-    from tests.test_labels import camera_wxyz
-
     view = s.view
     if not hasattr(view, "follow_camera"):
         return "n/a"
+    from tests.test_labels import camera_wxyz
     p = view.projection
     target = np.asarray(view.scales.center, float)
     fov = 2 * float(np.arctan(p.tan_half_fov))
