@@ -375,9 +375,9 @@ class View:
         self.point_labels.append(self._label(f"{name}_label", state.labels[i], scale=1.1))
         self.vector_labels.append(self._label(
             f"{name}_vector_label", vector_name(self._vector_symbol, state.labels[i]),
-            scale=1.0))
+            scale=0.9))
         self.acc_labels.append(self._label(f"{name}_acc_label",
-                                           vector_name("p̈", state.labels[i]), scale=1.0))
+                                           vector_name("p̈", state.labels[i]), scale=0.9))
         self._gizmo_offset.append(np.zeros(3))
         if not self._with_handles:  # Solve mode: the data are fixed
             return
