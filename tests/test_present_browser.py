@@ -214,10 +214,11 @@ def to_pixel(screen: Screen, eye: np.ndarray, target: np.ndarray, point: np.ndar
             0.5 * screen.height - (d @ u) / (d @ f) * k)
 
 
-SEARCH_PX = 8
+SEARCH_PX = 20
 """How far from the projected shaft a sample looks for the shaft's colour: the browser's
-camera can sit a few pixels off the camera computed here from the data (not understood
-yet: seen in about one run in four), and the shaft is ~10 px wide on the projector."""
+camera can sit off the camera computed here from the data, by up to a shaft's width or more
+(not understood yet: seen in about one run in four). Nothing else within 20 px of ṗ1's or
+ω's sampled part is near their colours except the axis, which has ω's legend colour."""
 
 
 def shaft_pixels(image: np.ndarray, a: tuple[float, float], b: tuple[float, float],
