@@ -101,7 +101,9 @@ def server() -> Iterator[Server]:
 
 def camera_settled(session: Session, quiet: float = 0.6, timeout: float = 20.0) -> None:
     """Wait until the browser's camera has not moved for ``quiet`` s and the session has laid
-    the labels out for it."""
+    the labels out for it: its layout camera is at the reported camera's position (a camera
+    report handed over late, on a loaded machine, is not yet laid out when the session is
+    idle)."""
     deadline = time.monotonic() + timeout
     cam = session.client.camera
     last = None
@@ -112,9 +114,13 @@ def camera_settled(session: Session, quiet: float = 0.6, timeout: float = 20.0) 
         if key != last:
             last, since = key, time.monotonic()
         elif time.monotonic() - since >= quiet and session.wait_idle(5.0):
-            return
+            with session.lock:
+                p, sc = session.view.projection, session.view.scales
+            if p is not None and sc is not None and np.allclose(
+                    p.eye, state.position, rtol=0.0, atol=1e-9 * sc.size):
+                return
         time.sleep(0.05)
-    raise AssertionError("the camera did not settle")
+    raise AssertionError("the camera did not settle (or was not laid out for)")
 
 
 def label_boxes(session: Session, page: Any) -> tuple[list[tuple[str, tuple]], Viewport]:
