@@ -835,16 +835,11 @@ class View:
         if (self.projection is not None and viewport == self.viewport
                 and _same_camera(projection, self.projection)):
             return 0
-        opening = self._opening
-        if (opening is not None and viewport != opening[4] and np.linalg.norm(
-                np.asarray(position, float) - opening[3]) <= 1e-6 * self.scales.size):
-            # The opening camera was fitted to a viewport the browser had not reported yet
-            # (or the window was resized before the student moved the camera): fit it again.
-            self._set_camera(*opening[:3])
-            refit = 1
-        else:
-            self.projection, self.viewport = projection, viewport
-            refit = 0
+        # The camera is never moved from here (an opening camera refitted when the browser
+        # reported its viewport is suspected of the browser-vs-computed camera offsets seen
+        # in CI's pixel tests, and is off): the labels follow the camera the browser has.
+        self.projection, self.viewport = projection, viewport
+        refit = 0
         self._apply_layout()
         nodes, _, headline = self._layout_input
         changes = sum(node.commit() for node in nodes)

@@ -446,10 +446,10 @@ def test_camera_moves_are_laid_out_at_most_ten_times_a_second_latest_wins() -> N
         server.stop()
 
 
-def test_an_opening_camera_fitted_before_the_browser_said_its_size_is_fitted_again() -> None:
+def test_a_viewport_reported_after_the_opening_camera_moves_only_the_labels() -> None:
     """The tab's first build used the default viewport (the browser had not reported its size
-    yet); when it reports another size while the camera is still where the server put it, the
-    opening camera is fitted to that size; once the student moved it, only labels follow."""
+    yet); when it reports another size, the labels are laid out for it and the camera stays
+    where the browser has it (the server does not move the camera again)."""
     from scenes.view import Viewport
     from tests.test_session import make_session
 
@@ -463,13 +463,6 @@ def test_an_opening_camera_fitted_before_the_browser_said_its_size_is_fitted_aga
             s.client.camera.image_width, s.client.camera.image_height = 1920, 1080
             assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
             assert v.viewport == Viewport(1920.0, 1080.0, right_limit=v.viewport.right_limit)
-            refitted = v.projection.eye
-            assert not np.allclose(refitted, eye)  # framed for the wider screen
-            # the student orbits, then the window is resized: the camera stays theirs
-            moved = orbited(v.projection, np.asarray(v.scales.center, float), 0.3)
-            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1920, 1080)
-            s.client.camera.image_width, s.client.camera.image_height = 1600, 900
-            v.follow_camera(moved.eye, camera_wxyz(moved), fov, 1600, 900)
-            assert np.allclose(v.projection.eye, moved.eye)
+            assert np.allclose(v.projection.eye, eye)
     finally:
         server.stop()
