@@ -22,7 +22,7 @@ so the answer is the same in millimetres and in metres.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -278,6 +278,42 @@ def _winding_numbers_on_axis(X: np.ndarray, Y: np.ndarray, T: np.ndarray,
 
 
 @dataclass(frozen=True)
+class _Triangles:
+    """Per-face quantities of a mesh that depend on the mesh alone (computed once, used by
+    :func:`element_on_mesh` on every call): the corners, the edge vectors, their squared
+    lengths, the unit face normals (0 for a face of zero area) and, per edge, the in-plane
+    normal ``n × d`` that points into the face."""
+
+    corners: np.ndarray      # (F, 3 corners, 3)
+    edges: np.ndarray        # (F, 3 edges, 3): corner j+1 − corner j
+    edge_dd: np.ndarray      # (F, 3)
+    normals: np.ndarray      # (F, 3), unit or 0
+    inward: np.ndarray       # (F, 3 edges, 3)
+    proper: np.ndarray       # (F,) the face has an area
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b over the last axis (np.cross's cost, moveaxis and all, is mostly overhead on
+    the small arrays used here)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
+def _triangles(v: np.ndarray, f: np.ndarray) -> _Triangles:
+    corners = v[f]
+    edges = corners[:, _NEXT] - corners
+    n = _cross(edges[:, 0], corners[:, 2] - corners[:, 0])
+    nn = np.sqrt(np.einsum("ij,ij->i", n, n))
+    proper = nn > 0.0
+    normals = np.zeros_like(n)
+    normals[proper] = n[proper] / nn[proper, None]
+    inward = _cross(np.broadcast_to(normals[:, None], edges.shape), edges)
+    return _Triangles(corners, edges, np.einsum("fkj,fkj->fk", edges, edges), normals,
+                      inward, proper)
+
+
+@dataclass(frozen=True)
 class ClosedMesh:
     """A body mesh checked once for :func:`min_speed_set` (:func:`closed_mesh`): its vertices,
     its faces as a closed, consistently oriented triangulation (coincident copies merged), its
@@ -288,6 +324,8 @@ class ClosedMesh:
     low: np.ndarray
     high: np.ndarray
     tol: float
+    triangles: _Triangles | None = field(default=None, repr=False, compare=False)
+    """Per-face geometry (:func:`closed_mesh` fills it in)."""
 
 
 def closed_mesh(vertices: np.ndarray, faces: np.ndarray) -> ClosedMesh:
@@ -302,7 +340,9 @@ def closed_mesh(vertices: np.ndarray, faces: np.ndarray) -> ClosedMesh:
     if not size > 0.0:
         raise DegenerateMeshError("all vertices of the body mesh coincide: it has no extent",
                                   "vertices")
-    return ClosedMesh(v, _closed_faces(v, f), bb_lo, bb_hi, RELATIVE_TOLERANCE * size)
+    closed = _closed_faces(v, f)
+    return ClosedMesh(v, closed, bb_lo, bb_hi, RELATIVE_TOLERANCE * size,
+                      _triangles(v, closed))
 
 
 def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
@@ -356,9 +396,9 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     # Right-handed orthonormal frame (u, w, e), origin at the body's bounding-box centre.
     helper = np.zeros(3)
     helper[int(np.argmin(np.abs(e)))] = 1.0
-    u = np.cross(e, helper)
+    u = _cross(e, helper)
     u /= np.linalg.norm(u)
-    w = np.cross(e, u)
+    w = _cross(e, u)
     frame = np.column_stack((u, w, e))
     centre = 0.5 * (bb_lo + bb_hi)
     pv = (v - centre) @ frame          # vertex coordinates (q_u, q_w, t)
@@ -499,11 +539,19 @@ def distance_to_body(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray
 # --------------------------------------------------------------------------- which element
 
 
-def _face_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
-    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-    norms = np.linalg.norm(n, axis=1)
+def _faces_near(geo: _Triangles, x: np.ndarray, within: float) -> np.ndarray:
+    """Which faces the point ``x`` is within ``within`` of (the distance to a triangle: to
+    its plane when the foot of ``x`` falls inside it, else to its nearest edge)."""
+    rel = x - geo.corners                                          # (F, 3 corners, 3)
+    h = np.abs(np.einsum("fj,fj->f", rel[:, 0], geo.normals))
+    inside = geo.proper & (np.einsum("fkj,fkj->fk", rel, geo.inward) >= 0.0).all(axis=1)
+    near = inside & (h <= within)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(norms[:, None] > 0, n / norms[:, None], 0.0)
+        s = np.where(geo.edge_dd > 0.0,
+                     np.einsum("fkj,fkj->fk", rel, geo.edges) / geo.edge_dd, 0.0)
+    np.clip(s, 0.0, 1.0, out=s)
+    r = rel - s[..., None] * geo.edges
+    return near | (np.einsum("fkj,fkj->fk", r, r) <= within * within).any(axis=1)
 
 
 def _distinct_directions(normals: np.ndarray) -> list[np.ndarray]:
@@ -525,10 +573,9 @@ def element_on_mesh(mesh: ClosedMesh, ms: MinSpeedSet) -> BodyElement:
         return BodyElement("interior", np.zeros((0, 3)))
     v, f, tol = mesh.vertices, mesh.faces, mesh.tol
     x = np.asarray(ms.points, float).mean(axis=0)
-    tri = v[f]
-    dist = _point_triangle_distance(np.repeat(x[None], len(f), 0), tri)
-    on = dist <= 1e3 * tol
-    planes = _distinct_directions(_face_normals(v, f)[on])
+    geo = mesh.triangles if mesh.triangles is not None else _triangles(v, f)
+    on = _faces_near(geo, x, 1e3 * tol)
+    planes = _distinct_directions(geo.normals[on])
     if not planes:
         return BodyElement("interior", np.zeros((0, 3)))
     if len(planes) == 1:

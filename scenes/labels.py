@@ -16,6 +16,7 @@ Drawing geometry only: nothing here knows what a label says or means.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -75,6 +76,7 @@ def _char_em(c: str) -> float:
     return 1.0  # symbols (✖ ⚠ ✔ —, ·) and anything else: wide
 
 
+@functools.lru_cache(maxsize=4096)
 def label_size(text: str, scale: float = 1.0) -> tuple[float, float]:
     """Estimated (width, height) in pixels of a one-line label of ``text`` (the browser
     test measures the real text and checks the estimate leaves no overlap)."""

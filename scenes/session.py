@@ -110,7 +110,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 DRAG_POINTS = "points"
-WORKERS = 3
+WORKERS = 1
 """Threads of the pool that runs every session's updates (CPU-bound Python under one
 interpreter lock: a few are enough; more only contend)."""
 

@@ -720,3 +720,25 @@ def test_raw_vertices_without_faces_are_refused_naming_faces():
 def test_a_mesh_is_checked_when_prepared():
     with pytest.raises(OpenMeshError):
         closed_mesh(np.eye(3), np.array([[0, 1, 2]]))
+
+
+# --------------------------------------------------------------------------- element kernel
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(1e-3, 1e3))
+def test_faces_near_a_point_are_those_within_the_point_triangle_distance(seed, scale):
+    """The precomputed per-face kernel of element_on_mesh picks exactly the faces the plain
+    point-to-triangle distance puts within reach, at any scale."""
+    from kinematics.bodyset import _faces_near, _point_triangle_distance, _triangles
+
+    rng = np.random.default_rng(seed)
+    mesh = trimesh.creation.icosphere(subdivisions=1, radius=scale)
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    geo = _triangles(v, f)
+    for _ in range(5):
+        x = v[rng.integers(len(v))] * rng.uniform(0.9, 1.1) + rng.normal(0, 0.05 * scale, 3)
+        within = rng.uniform(0.0, 0.3) * scale
+        dist = _point_triangle_distance(np.repeat(x[None], len(f), 0), v[f])
+        clear = np.abs(dist - within) > 1e-9 * scale  # not on the boundary of the test
+        assert np.array_equal(_faces_near(geo, x, within)[clear], (dist <= within)[clear])
