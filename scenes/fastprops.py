@@ -15,6 +15,7 @@ that changes its internals fails there, not in a classroom.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,24 @@ def set_content(handle: Any, html: str) -> None:
         raise RuntimeError(f"Cannot assign to 'content' on a removed {type(handle).__name__}.")
     impl.props.content = html
     handle._queue_update("content", html)
+
+
+def set_text(handle: Any, text: str) -> None:
+    """``handle.value = text`` for a text input known to show something else, from the
+    server: the same message, the same value and timestamp on the handle, but the handle's
+    ``on_update`` callbacks are not run (the setter schedules each async one on the event
+    loop, waking it from this thread, only for it to return: the app's callbacks ignore the
+    server's own writes)."""
+    impl = handle._impl
+    if impl.removed:
+        raise RuntimeError(f"Cannot assign to 'value' on a removed {type(handle).__name__}.")
+    if not isinstance(impl.value, str):
+        raise TypeError(f"set_text is for text inputs, not {type(impl.value).__name__} ones")
+    value = str(text)
+    impl.gui_api._websock_interface.queue_message(
+        _messages.GuiUpdateMessage(impl.uuid, {"value": value}))
+    impl.value = value
+    impl.update_timestamp = time.time()
 
 
 def set_slider_marks(handle: Any, marks: tuple[tuple[float, str], ...] | None) -> None:

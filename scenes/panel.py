@@ -475,7 +475,7 @@ class Panel:
                     continue  # keep the student's bad text in place to fix it
                 if changed and text != self._field_text.get(key) and text not in (
                         self._field_typed.get(key, ())):
-                    set_value(handle, text)
+                    fastprops.set_text(handle, text)  # its callback ignores the server
                     self._field_text[key] = text
                     self._field_typed.pop(key, None)
                     self._field_echo.discard(key)  # this write replaces the student's text

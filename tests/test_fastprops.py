@@ -112,6 +112,28 @@ def test_html_content_queues_the_setters_message(server: viser.ViserServer) -> N
         b.remove()
 
 
+def test_text_value_queues_the_setters_message_without_running_callbacks(
+        server: viser.ViserServer) -> None:
+    a = server.gui.add_text("a", initial_value="1, 2, 3")
+    b = server.gui.add_text("b", initial_value="1, 2, 3")
+    calls: list[Any] = []
+    b.on_update(lambda event: calls.append(event))
+    try:
+        via_setter = recorded(server, lambda: setattr(a, "value", "0.5, 2, 3"))
+        via_fast = recorded(server, lambda: fastprops.set_text(b, "0.5, 2, 3"))
+        assert len(via_setter) == len(via_fast) == 1
+        assert type(via_setter[0]) is type(via_fast[0])
+        assert via_setter[0].updates == via_fast[0].updates == {"value": "0.5, 2, 3"}
+        assert b.value == a.value == "0.5, 2, 3"
+        assert b.update_timestamp >= a.update_timestamp
+        assert calls == []  # the server's own write: no callback
+        with pytest.raises(TypeError, match="text inputs"):
+            fastprops.set_text(server.gui.add_checkbox("c", False), "x")
+    finally:
+        a.remove()
+        b.remove()
+
+
 def test_a_removed_node_refuses_like_the_setter(server: viser.ViserServer) -> None:
     a = server.scene.add_icosphere("/fp/d", radius=0.1)
     a.remove()
