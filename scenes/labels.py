@@ -415,3 +415,37 @@ def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Vie
         positions.append(projection.to_world(0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]),
                                              px[2]))
     return Layout(tuple(positions), headline_at, tuple(label_boxes))
+
+
+def carry_layout(layout: Layout, before: Sequence[Label], after: Sequence[Label],
+                 projection: Projection, viewport: Viewport) -> Layout | None:
+    """``layout`` (of the labels ``before``) with each label moved along with what it names:
+    its box by its anchor's move on screen, its world position by the anchor's move in the
+    world. For the steps of a drag between two full layouts (a label stays next to its
+    moving arrow tip; a full layout comes at most a few tenths of a second later). None when
+    it cannot be carried: other labels or sizes, or an anchor that left the screen."""
+    if len(before) != len(after) or len(layout.boxes) != len(after):
+        return None
+    positions: list[Vec3 | None] = []
+    boxes: list[Box | None] = []
+    for old, new, where, box in zip(before, after, layout.labels, layout.boxes):
+        if old.size != new.size or old.first != new.first or len(old.also) != len(new.also):
+            return None
+        if where is None or box is None:
+            if _on_screen(new, projection, viewport) is not None:
+                return None  # it comes on screen: it needs a spot
+            positions.append(None)
+            boxes.append(None)
+            continue
+        a, b = projection.to_screen(old.anchor), projection.to_screen(new.anchor)
+        if a is None or b is None or not viewport.shows(b[0], b[1]):
+            return None
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        moved = (box[0] + dx, box[1] + dy, box[2] + dx, box[3] + dy)
+        if not viewport.contains(moved):
+            return None
+        boxes.append(moved)
+        positions.append((where[0] + (new.anchor[0] - old.anchor[0]),
+                          where[1] + (new.anchor[1] - old.anchor[1]),
+                          where[2] + (new.anchor[2] - old.anchor[2])))
+    return Layout(tuple(positions), layout.headline, tuple(boxes))

@@ -16,7 +16,9 @@ label. The student's drags go out through the ``on_gizmo`` callback.
 
 from __future__ import annotations
 
+import math
 import re
+import time
 from collections.abc import Callable, Sequence
 from functools import partial
 from typing import TYPE_CHECKING, Any, Literal
@@ -68,6 +70,7 @@ from scenes.labels import (
     Layout,
     Projection,
     Viewport,
+    carry_layout,
     label_size,
     layout_labels,
 )
@@ -104,6 +107,10 @@ they are)."""
 LEADER_PX = 9.0
 """A label whose box is farther than this from its anchor gets a leader line to it."""
 LEADER = (120, 120, 120)
+DRAG_LAYOUT_INTERVAL = 0.25
+"""While a handle is held, the labels are laid out anew at most this often (s); the drag
+steps in between carry each label along with what it names (:func:`carry_layout`). The
+release is always laid out in full."""
 
 
 def vector_name(symbol: str, point_label: str) -> str:
@@ -122,6 +129,10 @@ def _same_camera(a: Projection, b: Projection) -> bool:
     return (a.tan_half_fov == b.tan_half_fov and a.half_height_px == b.half_height_px
             and all(np.array_equal(u, v) for u, v in ((a.eye, b.eye), (a.forward, b.forward),
                                                        (a.right, b.right), (a.up, b.up))))
+
+
+def _same_size(a: Headline | None, b: Headline | None) -> bool:
+    return (a is None) == (b is None) and (a is None or b is None or a.size == b.size)
 
 
 class View:
@@ -146,6 +157,12 @@ class View:
         self._generation = 0
         self._layout_key: Any = None
         self._layout: Layout | None = None
+        self._layout_labels: tuple[Label, ...] = ()
+        """The labels :attr:`_layout` was made (or carried) for."""
+        self._layout_time = -math.inf
+        """When the last full layout was made (time.monotonic)."""
+        self._carry = False
+        """This update is a drag step: the layout may be carried (:data:`DRAG_LAYOUT_INTERVAL`)."""
         self.viewport = VIEWPORT
         """The screen the labels are laid out for (the client's, at the preset's load)."""
         self.present = False
@@ -597,6 +614,7 @@ class View:
         show_accelerations = frame.show_accelerations
         solve = frame.solve
         self._elements = None if solve is None else solve.elements
+        self._carry = frame.dragging is not None
         pts = state.points()
         L = sc.size
         off = np.array([0.025, 0.0, 0.025]) * L
@@ -762,8 +780,21 @@ class View:
         key = (labels, headline, self.viewport)
         if (key != self._layout_key or self._layout is None
                 or self._layout_projection is not self.projection):
-            self._layout = layout_labels(labels, self.projection, self.viewport,
-                                         headline=headline)
+            carried = None
+            now = time.monotonic()
+            if (self._carry and self._layout is not None
+                    and self._layout_projection is self.projection
+                    and now - self._layout_time < DRAG_LAYOUT_INTERVAL
+                    and self._layout_key is not None and self._layout_key[2] == key[2]
+                    and _same_size(self._layout_key[1], headline)):
+                carried = carry_layout(self._layout, self._layout_labels, labels,
+                                       self.projection, self.viewport)
+            if carried is None:
+                carried = layout_labels(labels, self.projection, self.viewport,
+                                        headline=headline)
+                self._layout_time = now
+            self._layout = carried
+            self._layout_labels = labels
             self._layout_key = key
             self._layout_projection = self.projection
         layout = self._layout

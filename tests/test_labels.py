@@ -20,6 +20,7 @@ from scenes.labels import (
     Label,
     Projection,
     Viewport,
+    carry_layout,
     label_size,
     layout_labels,
 )
@@ -464,5 +465,78 @@ def test_a_viewport_reported_after_the_opening_camera_moves_only_the_labels() ->
             assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
             assert v.viewport == Viewport(1920.0, 1080.0, right_limit=v.viewport.right_limit)
             assert np.allclose(v.projection.eye, eye)
+    finally:
+        server.stop()
+
+
+# ----------------------------------------------------------------------------- drag steps
+
+
+def test_a_carried_layout_moves_each_label_with_its_anchor() -> None:
+    size = label_size("ṗ1", 0.9)
+    before = [Label(at(-100, 50), size), Label(at(60, -40), size, (-1, -1))]
+    layout = layout_labels(before, CAMERA, VIEWPORT)
+    after = [Label(at(-90, 62), size), before[1]]
+    carried = carry_layout(layout, before, after, CAMERA, VIEWPORT)
+    assert carried is not None
+    b0, c0 = layout.boxes[0], carried.boxes[0]
+    assert b0 is not None and c0 is not None
+    assert c0 == pytest.approx((b0[0] + 10, b0[1] + 12, b0[2] + 10, b0[3] + 12))
+    assert carried.boxes[1] == layout.boxes[1] and carried.labels[1] == layout.labels[1]
+    # The world position is still the box's centre (same depth: the anchor moved sideways).
+    assert carried.labels[0] is not None
+    assert screen_box(carried.labels[0], size) == pytest.approx(c0)
+
+
+def test_a_layout_is_not_carried_for_other_labels_or_an_anchor_leaving_the_screen() -> None:
+    size = label_size("ṗ1", 0.9)
+    before = [Label(at(-100, 50), size)]
+    layout = layout_labels(before, CAMERA, VIEWPORT)
+    assert carry_layout(layout, before, [Label(at(-100, 50), label_size("ṗ12", 0.9))],
+                        CAMERA, VIEWPORT) is None  # another size: laid out anew
+    assert carry_layout(layout, before, before * 2, CAMERA, VIEWPORT) is None
+    assert carry_layout(layout, before, [Label(at(-2000, 50), size)], CAMERA,
+                        VIEWPORT) is None  # its anchor left the screen
+    assert carry_layout(layout, before, [Label(at(-100, 50), size, (-1, 1))], CAMERA,
+                        VIEWPORT) is None  # another preferred side
+
+
+def test_a_drag_lays_labels_out_a_few_times_a_second_and_the_release_in_full(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Drag steps between full layouts carry the labels (the dragged arrow's name keeps its
+    offset from the moving tip); the release is laid out in full, exactly as a fresh layout
+    of the final data would be."""
+    import scenes.view as view_module
+    from tests.test_session import fire_gizmo, make_session
+
+    calls: list[int] = []
+    real = view_module.layout_labels
+
+    def counting(*args: object, **kwargs: object) -> object:
+        calls.append(1)
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(view_module, "layout_labels", counting)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "example-8.3.1") as s:
+            v = s.view
+            tip = v.gizmo_position("velocities", 0, s.state)
+            name = v.vector_labels[0]
+            fire_gizmo(s, 0, tip, "start")
+            calls.clear()
+            offsets = []
+            for k in range(1, 9):
+                fire_gizmo(s, 0, tip + 0.002 * k * np.array([0.0, 0.3, 1.0]))
+                assert name.position is not None
+                offsets.append(np.subtract(name.position, v._vector_tips[name]))
+            assert 1 <= len(calls) < 8  # the steps within 0.25 s of a layout were carried
+            carried = [k for k in range(1, 8) if np.allclose(offsets[k], offsets[k - 1])]
+            assert carried, offsets  # the name moved with its tip
+            fire_gizmo(s, 0, tip + 0.002 * 9 * np.array([0.0, 0.3, 1.0]), "end")
+            assert v._layout is not None and v._layout_input is not None
+            _, labels, headline = v._layout_input
+            fresh = real(labels, v.projection, v.viewport, headline=headline)
+            assert v._layout.boxes == fresh.boxes and v._layout.labels == fresh.labels
     finally:
         server.stop()
