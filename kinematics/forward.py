@@ -41,6 +41,16 @@ def as_vector(value: object, name: str) -> np.ndarray:
     return x
 
 
+def unit_vector(value: object, name: str, what: str) -> np.ndarray:
+    """``value`` as a finite 3-vector (:func:`as_vector`) scaled to length 1; an
+    :class:`InputError` naming ``name`` ("expected a nonzero ``what``") for a zero one."""
+    d = as_vector(value, name)
+    nd = float(np.linalg.norm(d))
+    if nd == 0.0:
+        raise InputError(f"expected a nonzero {what}", name)
+    return d / nd
+
+
 def _points(x: object, name: str) -> np.ndarray:
     p = as_point_array(x, name, 1)
     if p.ndim != 2:
@@ -91,15 +101,12 @@ def twist_from_screw(direction: object, point: object, pitch: float,
 
     Raises :class:`InputError` for a zero or non-finite direction, or a non-finite pitch or
     speed."""
-    d = as_vector(direction, "direction")
+    e = unit_vector(direction, "direction", "direction for the screw axis")
     b = as_vector(point, "point")
-    nd = float(np.linalg.norm(d))
-    if nd == 0.0:
-        raise InputError("expected a nonzero direction for the screw axis", "direction")
     for name, value in (("pitch", pitch), ("angular_speed", angular_speed)):
         if not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InputError(f"expected a finite number, got {value!r}", name)
-    w = float(angular_speed) * d / nd
+    w = float(angular_speed) * e
     return Twist(omega=w, point=b, velocity=float(pitch) * w)
 
 

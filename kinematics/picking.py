@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinematics.errors import InputError
-from kinematics.forward import as_vector
+from kinematics.forward import as_vector, unit_vector
 
 EDGE_TOLERANCE = 1e-12
 """Barycentric slack: a ray through an edge or a vertex hits (either face)."""
@@ -25,11 +25,7 @@ def first_hit(vertices: object, faces: object, origin: object, direction: object
     Raises :class:`InputError` for a zero or non-finite direction or origin, or malformed
     arrays."""
     o = as_vector(origin, "origin")
-    d = as_vector(direction, "direction")
-    nd = float(np.linalg.norm(d))
-    if nd == 0.0:
-        raise InputError("expected a nonzero ray direction", "direction")
-    d = d / nd
+    d = unit_vector(direction, "direction", "ray direction")
     v = np.asarray(vertices, dtype=float)
     f = np.asarray(faces)
     if v.ndim != 2 or v.shape[1] != 3 or not np.all(np.isfinite(v)):
