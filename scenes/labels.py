@@ -367,6 +367,15 @@ def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) ->
     return float(b[0]), float(b[1]), float(b[2]), float(b[3])
 
 
+def _shown_spot(label: Label, projection: Projection, viewport: Viewport) -> int | None:
+    """Which of the label's anchors (0: ``anchor``, then ``also``) is the first on screen."""
+    for k, point in enumerate((label.anchor, *label.also)):
+        px = projection.to_screen(point)
+        if px is not None and viewport.shows(px[0], px[1]):
+            return k
+    return None
+
+
 def _on_screen(label: Label, projection: Projection, viewport: Viewport) -> Vec3 | None:
     """The first of the label's anchors that is on screen, projected."""
     for point in (label.anchor, *label.also):
@@ -437,15 +446,17 @@ def carry_layout(layout: Layout, before: Sequence[Label], after: Sequence[Label]
             positions.append(None)
             boxes.append(None)
             continue
-        a, b = projection.to_screen(old.anchor), projection.to_screen(new.anchor)
-        if a is None or b is None or not viewport.shows(b[0], b[1]):
-            return None
+        k = _shown_spot(old, projection, viewport)
+        if k is None or _shown_spot(new, projection, viewport) != k:
+            return None  # it is named at another of its spots now: lay it out anew
+        old_at, new_at = (old.anchor, *old.also)[k], (new.anchor, *new.also)[k]
+        a, b = projection.to_screen(old_at), projection.to_screen(new_at)
+        assert a is not None and b is not None
         dx, dy = b[0] - a[0], b[1] - a[1]
         moved = (box[0] + dx, box[1] + dy, box[2] + dx, box[3] + dy)
         if not viewport.contains(moved):
             return None
         boxes.append(moved)
-        positions.append((where[0] + (new.anchor[0] - old.anchor[0]),
-                          where[1] + (new.anchor[1] - old.anchor[1]),
-                          where[2] + (new.anchor[2] - old.anchor[2])))
+        positions.append((where[0] + (new_at[0] - old_at[0]), where[1] + (new_at[1] - old_at[1]),
+                          where[2] + (new_at[2] - old_at[2])))
     return Layout(tuple(positions), layout.headline, tuple(boxes))

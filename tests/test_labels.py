@@ -441,8 +441,9 @@ def test_camera_moves_are_laid_out_at_most_ten_times_a_second_latest_wins() -> N
                 assert v.viewport.contains(box), (text, box)
                 for other, obox in boxes[:i]:
                     assert not overlaps(box, obox), (text, other)
-            assert v.follow_camera(last.eye, camera_wxyz(last), 2 * np.arctan(
-                last.tan_half_fov), width, height) == 0
+            with s.lock:
+                assert v.follow_camera(last.eye, camera_wxyz(last), 2 * np.arctan(
+                    last.tan_half_fov), width, height) == 0
     finally:
         server.stop()
 
@@ -462,7 +463,9 @@ def test_a_viewport_reported_after_the_opening_camera_moves_only_the_labels() ->
             eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
             fov = 2 * np.arctan(v.projection.tan_half_fov)
             s.client.camera.image_width, s.client.camera.image_height = 1920, 1080
-            assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
+            assert s.wait_idle()
+            with s.lock:  # as the session's worker calls it (a delivery may be rendering)
+                assert v.follow_camera(eye, wxyz, fov, 1920, 1080) > 0
             assert v.viewport == Viewport(1920.0, 1080.0, right_limit=v.viewport.right_limit)
             assert np.allclose(v.projection.eye, eye)
     finally:
@@ -540,3 +543,19 @@ def test_a_drag_lays_labels_out_a_few_times_a_second_and_the_release_in_full(
             assert v._layout.boxes == fresh.boxes and v._layout.labels == fresh.labels
     finally:
         server.stop()
+
+
+def test_a_label_named_at_another_of_its_spots_is_carried_by_that_spot() -> None:
+    """The axis label: its first spot off screen, it sits at the next one; a drag step moves
+    it with that spot; when the first spot comes back on screen it is laid out anew."""
+    size = label_size("ISA (axis)", 1.0)
+    before = [Label(at(0, 2000), size, also=(at(-50, 100),), marker=False)]
+    layout = layout_labels(before, CAMERA, VIEWPORT)
+    assert layout.boxes[0] is not None
+    after = [Label(at(0, 2100), size, also=(at(-44, 96),), marker=False)]
+    carried = carry_layout(layout, before, after, CAMERA, VIEWPORT)
+    assert carried is not None and carried.boxes[0] is not None
+    b0 = layout.boxes[0]
+    assert carried.boxes[0] == pytest.approx((b0[0] + 6, b0[1] - 4, b0[2] + 6, b0[3] - 4))
+    back = [Label(at(0, 100), size, also=(at(-44, 96),), marker=False)]
+    assert carry_layout(layout, before, back, CAMERA, VIEWPORT) is None
