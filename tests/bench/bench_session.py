@@ -5,7 +5,8 @@
 For a few presets, fires gizmo "update" events at a Session bound to a real viser server
 (port 0, no browser), one after the other (each applied before the next), and prints per drag
 update: the time from the event to the flushed scene and panel update (median and p95), the
-server CPU it cost (process CPU time / updates: analyze + view + panel + viser's queueing), the
+server CPU it cost (process CPU time / updates: analyze + view + panel + viser's queueing and
+sending; the bench's own sizing of the messages is done afterwards, not counted), the
 messages it queued and their size on the wire as viser would send them (zstd level 1 msgpack
 plus the raw arrays, after viser's merging of messages to the same node; decompressed in
 brackets). The browser sends at most one pose per 50 ms while dragging.
@@ -126,17 +127,18 @@ def measure(events: int, presets: list[str]) -> None:
                 kind = "moments" if s.state.wrench else "velocities"
                 tip = s.view.gizmo_position(kind, 0, s.state)
                 fire_gizmo(s, 0, tip, "start")
-                sizes, counts = [], []
+                updates = []
                 cpu0 = time.process_time()
                 for k in range(events):
                     before = len(rec.messages)
                     fire_gizmo(s, 0, tip + 0.001 * (k + 1) * np.array([0.0, 0.3, 1.0]))
                     if hasattr(s, "wait_idle"):
                         s.wait_idle()
-                    update = rec.messages[before:]
-                    counts.append(len(update))
-                    sizes.append(wire_size(update))
+                    updates.append(rec.messages[before:])
                 cpu = (time.process_time() - cpu0) / events * 1e3
+                # Sized after the CPU was taken (the sizing compresses every update).
+                counts = [len(update) for update in updates]
+                sizes = [wire_size(update) for update in updates]
                 fire_gizmo(s, 0, tip, "end")
                 samples = np.array(s.timing.samples) * 1e3
                 body = getattr(s, "_body", None)  # the baseline has _body_mesh
