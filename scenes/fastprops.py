@@ -15,6 +15,7 @@ that changes its internals fails there, not in a classroom.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -67,3 +68,39 @@ def set_slider_marks(handle: Any, marks: tuple[tuple[float, str], ...] | None) -
     built = _build_slider_marks(marks)
     handle._impl.props._marks = built
     handle._queue_update("_marks", built)
+
+
+def share_prop_hints() -> None:
+    """Compute each viser props class's type hints once per process, not once per handle.
+
+    viser 1.1.1 gives every handle a ``cached_property`` ``_prop_hints`` =
+    ``typing.get_type_hints(props class)``, evaluated on the handle's first property
+    assignment, which every ``add_*`` makes (its pose and visibility): about a third of the
+    server's time to build a new tab went there (cProfile of ``Session(...)``). The hints
+    depend on the class only and viser only reads them, so one dict per class is shared by
+    every handle. Idempotent."""
+    from viser import _assignable_props_api as api
+
+    if getattr(api.get_type_hints, "_k8_shared", False):
+        return
+    cached = functools.lru_cache(maxsize=None)(api.get_type_hints)
+    cached._k8_shared = True  # type: ignore[attr-defined]
+    api.get_type_hints = cached  # type: ignore[assignment]
+
+
+CONNECT_WINDOW = 1024
+"""Messages per websocket frame for a tab (viser 1.1.1 sends at most 128 per frame)."""
+
+
+def widen_window(client: Any, size: int = CONNECT_WINDOW) -> None:
+    """Let ``client``'s outgoing frames hold up to ``size`` messages.
+
+    A new tab gets ~250 messages; viser 1.1.1 cuts its outgoing batches at 128 messages, and
+    each batch is compressed on its own (zstd, no shared dictionary), so the second batch
+    repeats what the first taught the compressor (the style sheet's class names, the
+    elements' container ids): one frame for the whole build is ~13 % fewer bytes on the wire.
+    A client without viser's connection (a test's stand-in) is left as it is."""
+    connection = getattr(client, "_websock_connection", None)
+    buffer = getattr(connection, "get_message_buffer", lambda: None)()
+    if buffer is not None and getattr(buffer, "max_window_size", size) < size:
+        buffer.max_window_size = size

@@ -12,6 +12,7 @@ handles without re-entering the session.
 
 from __future__ import annotations
 
+import functools
 import re
 import threading
 import time
@@ -114,8 +115,10 @@ def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
     handle.value = value  # type: ignore[misc]
 
 
+@functools.lru_cache(maxsize=4)
 def compact_css(css: str) -> str:
-    """The style sheet without comments and runs of white space (sent to every tab)."""
+    """The style sheet without comments and runs of white space (sent to every tab; computed
+    once per style sheet, not per tab)."""
     css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
     css = re.sub(r"\s+", " ", css)
     return re.sub(r"\s*([{};:,>])\s*", r"\1", css).strip()

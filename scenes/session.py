@@ -60,7 +60,7 @@ from kinematics.proofs import (
     wrench_trace_check,
 )
 from kinematics.sweep import FrameSweep, frame_sweep
-from scenes import exact_jobs
+from scenes import exact_jobs, fastprops
 from scenes.bodies import Body, shared_body
 from scenes.derivation_html import derivation_html
 from scenes.ellipsoid_view import EllipsoidView
@@ -113,6 +113,8 @@ DRAG_POINTS = "points"
 WORKERS = 3
 """Threads of the pool that runs every session's updates (CPU-bound Python under one
 interpreter lock: a few are enough; more only contend)."""
+
+fastprops.share_prop_hints()  # every tab's handles: type hints computed once per class
 
 _POOL = ThreadPoolExecutor(max_workers=WORKERS, thread_name_prefix="session")
 CAMERA_INTERVAL = 0.1
@@ -384,7 +386,11 @@ class Session:
         """J's ellipsoid of the points (by their bytes): a velocity drag does not redo it."""
         self._inertia_track: InertiaTrack | None = None
         """J along the playing motion, every :data:`FD_EVERY`-th instant (Exercise 8.9)."""
-        with self.lock:
+        # One atomic block for the whole build: viser wakes its event loop for every message
+        # queued outside one (a write to a socket each, ~250 per tab), and the browser gets
+        # the tab in one piece.
+        fastprops.widen_window(client)
+        with self.lock, client.atomic():
             self.view = View(client, on_gizmo=self.on_gizmo)
             self.view.present = present
             self.panel = Panel(client, presets, PanelCallbacks(
