@@ -16,6 +16,8 @@ that changes its internals fails there, not in a classroom.
 from __future__ import annotations
 
 import functools
+import itertools
+import secrets
 from typing import Any
 
 import numpy as np
@@ -104,3 +106,30 @@ def widen_window(client: Any, size: int = CONNECT_WINDOW) -> None:
     buffer = getattr(connection, "get_message_buffer", lambda: None)()
     if buffer is not None and getattr(buffer, "max_window_size", size) < size:
         buffer.max_window_size = size
+
+
+_ID_PREFIX = "k" + secrets.token_hex(3)
+"""This process's GUI ids begin with it (random per process: a tab still open on a restarted
+server never meets an id of the old process)."""
+_ID_COUNTER = itertools.count(1)
+
+
+def short_gui_id() -> str:
+    """A GUI element id unique in this process: the process's prefix and a counter."""
+    return f"{_ID_PREFIX}-{next(_ID_COUNTER):x}"  # next() on a count is atomic under the GIL
+
+
+def short_gui_ids() -> None:
+    """Give viser's GUI elements short, sequential ids instead of random UUIDs.
+
+    Every GUI element, folder and container is named by its id in the messages (its own,
+    its container's, every update's), and a new tab gets ~110 of them: random UUIDs are
+    incompressible, ~2.8 KB of the ~18 KB a tab received on the wire. Ids of one process
+    share their prefix and differ in a few hex digits, which zstd compresses well. An id
+    need only be unique among the elements one browser tab has (viser routes a tab's
+    messages to the server's shared GUI and to that tab's own, each looking ids up in its
+    own table): a per-process counter is. Idempotent."""
+    from viser import _gui_api, _gui_handles
+
+    _gui_handles._make_uuid = short_gui_id  # type: ignore[assignment]
+    _gui_api._make_uuid = short_gui_id  # type: ignore[attr-defined]

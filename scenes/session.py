@@ -115,6 +115,7 @@ WORKERS = 3
 interpreter lock: a few are enough; more only contend)."""
 
 fastprops.share_prop_hints()  # every tab's handles: type hints computed once per class
+fastprops.short_gui_ids()  # compressible element ids: a new tab's bytes on the wire
 
 _POOL = ThreadPoolExecutor(max_workers=WORKERS, thread_name_prefix="session")
 CAMERA_INTERVAL = 0.1

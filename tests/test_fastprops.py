@@ -136,3 +136,54 @@ def test_slider_marks_set_later_equal_those_given_at_creation(server: viser.Vise
     finally:
         made.remove()
         later.remove()
+
+
+def test_shared_prop_hints_are_the_classes_hints_computed_once(server: viser.ViserServer) -> None:
+    """After :func:`fastprops.share_prop_hints` two handles of one class read the same hints
+    (computed once), equal to typing's, and an assignment is still cast by them."""
+    import typing
+
+    fastprops.share_prop_hints()
+    fastprops.share_prop_hints()  # idempotent
+    a = server.scene.add_icosphere("/fp/hints_a", radius=0.1)
+    b = server.scene.add_icosphere("/fp/hints_b", radius=0.2)
+    try:
+        assert a._prop_hints is b._prop_hints
+        assert a._prop_hints == typing.get_type_hints(type(a._impl.props))
+        assert a.radius == 0.1 and b.radius == 0.2
+        lines = server.scene.add_line_segments("/fp/hints_lines", np.zeros((1, 2, 3)),
+                                               (1, 2, 3))
+        lines.points = np.ones((2, 2, 3), dtype=np.float64)  # cast by the hints, as before
+        assert lines.points.dtype == np.float32 and lines.points.shape == (2, 2, 3)
+        lines.remove()
+    finally:
+        a.remove()
+        b.remove()
+
+
+def test_short_gui_ids_are_unique_and_route_a_browser_update(server: viser.ViserServer) -> None:
+    """:func:`fastprops.short_gui_ids`: new GUI elements (inputs, folders) get short ids, never
+    twice the same, and a browser's update of an element still reaches that element."""
+    from viser import _messages
+
+    fastprops.short_gui_ids()
+    folder = server.gui.add_folder("ids")
+    with folder:
+        texts = [server.gui.add_text(f"t{k}", initial_value="") for k in range(300)]
+    try:
+        ids = [folder._impl.uuid]
+        ids += [t._impl.uuid for t in texts]
+        assert len(set(ids)) == len(ids)
+        assert all(i.startswith(fastprops._ID_PREFIX + "-") and len(i) <= 14 for i in ids)
+        asyncio_run(server.gui._handle_gui_updates(
+            0, _messages.GuiUpdateMessage(texts[7]._impl.uuid, {"value": "typed"})))
+        assert texts[7].value == "typed"  # found by its id (no client 0: no callback)
+        assert texts[6].value == ""
+    finally:
+        folder.remove()
+
+
+def asyncio_run(coro: Any) -> None:
+    import asyncio
+
+    asyncio.run(coro)

@@ -130,6 +130,37 @@ def test_client_sees_the_default_presets_handles_fields_and_verdict(app_server: 
     asyncio.run(run())
 
 
+def test_a_new_tab_is_built_in_one_frame_with_short_gui_ids(app_server: Server) -> None:
+    """What a tab gets when it connects: after viser's replay of the shared state (up to its
+    ReplayDone marker) the session's whole build comes in one frame (one compressed batch),
+    and no GUI element is named by a random UUID (short per-process ids compress)."""
+    import re
+
+    async def run() -> None:
+        client = ViserClient(app_server.url)
+        frames: list[Frame] = []
+        client.add_listener(frames.append)
+        await client.connect()
+        try:
+            await client.wait_ready()
+            await client.wait_quiet(0.5)
+        finally:
+            await client.close()
+        kinds = [[m["type"] for m in f.messages] for f in frames]
+        replay = next(k for k, types in enumerate(kinds) if "ReplayDoneMessage" in types)
+        built = [k for k, f in enumerate(frames)
+                 if any(m["type"] == "GuiFolderMessage" for m in f.messages)]
+        assert len(built) == 1 and built[0] > replay, kinds
+        folders = sum(t == "GuiFolderMessage" for t in kinds[built[0]])
+        assert folders >= 10  # the whole panel, not a part of it
+        uuid = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+        ids = [m.get("uuid", "") for f in frames for m in f.messages]
+        assert [i for i in ids if uuid.fullmatch(i)] == []
+        assert len([i for i in ids if i]) >= 50
+
+    asyncio.run(run())
+
+
 def test_client_drag_changes_arrow_field_and_results_then_disconnects(
         app_server: Server) -> None:
     p1, v1 = POINTS[0], VELOCITIES_0[0]
