@@ -131,5 +131,5 @@ def short_gui_ids() -> None:
     own table): a per-process counter is. Idempotent."""
     from viser import _gui_api, _gui_handles
 
-    _gui_handles._make_uuid = short_gui_id  # type: ignore[assignment]
-    _gui_api._make_uuid = short_gui_id  # type: ignore[attr-defined]
+    _gui_handles._make_uuid = short_gui_id
+    _gui_api._make_uuid = short_gui_id
