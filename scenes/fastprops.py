@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import itertools
 import secrets
+import time
 from typing import Any
 
 import numpy as np
@@ -133,3 +134,42 @@ def short_gui_ids() -> None:
 
     _gui_handles._make_uuid = short_gui_id
     _gui_api._make_uuid = short_gui_id
+
+
+RELEASE_POLL = 0.05
+"""Seconds between looks at whether a tab's build has been taken for sending."""
+RELEASE_GIVE_UP = 60.0
+
+
+def release_last_frame(client: Any, uuid: str) -> None:
+    """Once what ``client`` was sent so far has been taken for sending, send it one no-op
+    message (an empty update of the GUI element ``uuid``: the browser leaves it as it is).
+
+    viser 1.1.1's sending loop keeps the locals of the last frame it sent (the messages, their
+    serialized dicts, the msgpack bytes and the compressed bytes) until it sends the next
+    one: a tab that stays idle after its build held ~270 KB of its build (tracemalloc over 30
+    idle tabs: 608 KB per tab, 334 KB after one more small frame). Called after a build;
+    returns at once (the check runs on viser's event loop, every :data:`RELEASE_POLL` s). A
+    client without viser's connection (a test's stand-in) is left as it is."""
+    connection = getattr(client, "_websock_connection", None)
+    if connection is None:
+        return
+    buffer = connection.get_message_buffer()
+    last = buffer.message_counter - 1
+    client_id = client.client_id
+    loop = buffer.event_loop
+    deadline = time.monotonic() + RELEASE_GIVE_UP
+
+    def check() -> None:
+        if buffer.done:
+            return
+        if buffer.generator_cursors.get(client_id, -1) >= last:
+            # Taken: the loop is sending that frame; this message goes in the next one.
+            connection.queue_message(_messages.GuiUpdateMessage(uuid, {}))
+        elif time.monotonic() < deadline:
+            loop.call_later(RELEASE_POLL, check)
+
+    try:
+        loop.call_soon_threadsafe(check)
+    except RuntimeError:  # the event loop is closed (the server stopped)
+        pass

@@ -124,6 +124,12 @@ def compact_css(css: str) -> str:
     return re.sub(r"\s*([{};:,>])\s*", r"\1", css).strip()
 
 
+@functools.lru_cache(maxsize=4)
+def style_html(css: str) -> str:
+    """The style element every tab gets (one string shared by every tab's handle)."""
+    return f"<style>{compact_css(css)}</style>" if css else ""
+
+
 class Panel:
     """GUI handles of one client, created once (preset-independent part) and per preset."""
 
@@ -140,7 +146,7 @@ class Panel:
                                 brand_color=(0, 114, 178))
         except Exception:  # noqa: BLE001 - cosmetic only
             pass
-        self.style = gui.add_html(f"<style>{compact_css(css)}</style>" if css else "")
+        self.style = gui.add_html(style_html(css))
         self.header = gui.add_html(HEADER_HTML)
         self.preset = gui.add_dropdown("Preset", options=tuple(self.option_to_id),
                                        initial_value=next(iter(self.option_to_id)))

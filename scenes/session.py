@@ -477,6 +477,8 @@ class Session:
             if preset_id is None or preset_id not in presets:
                 preset_id = next(iter(presets))
             self._apply_preset(preset_id)
+        # viser keeps the last frame it sent a tab (the whole build) until it sends another.
+        fastprops.release_last_frame(client, self.upload_status._impl.uuid)
         on_camera = getattr(getattr(client, "camera", None), "on_update", None)
         if on_camera is not None:
             on_camera(self._on_camera)

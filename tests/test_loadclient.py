@@ -133,7 +133,8 @@ def test_client_sees_the_default_presets_handles_fields_and_verdict(app_server: 
 def test_a_new_tab_is_built_in_one_frame_with_short_gui_ids(app_server: Server) -> None:
     """What a tab gets when it connects: after viser's replay of the shared state (up to its
     ReplayDone marker) the session's whole build comes in one frame (one compressed batch),
-    and no GUI element is named by a random UUID (short per-process ids compress)."""
+    and no GUI element is named by a random UUID (short per-process ids compress); then a
+    no-op frame."""
     import re
 
     async def run() -> None:
@@ -157,6 +158,11 @@ def test_a_new_tab_is_built_in_one_frame_with_short_gui_ids(app_server: Server) 
         ids = [m.get("uuid", "") for f in frames for m in f.messages]
         assert [i for i in ids if uuid.fullmatch(i)] == []
         assert len([i for i in ids if i]) >= 50
+        # Then one no-op (an empty update of an element the tab has) in a frame of its own:
+        # viser's sending loop lets go of the build's frame only when it sends another.
+        later = [m for f in frames[built[0] + 1:] for m in f.messages]
+        noop = [m for m in later if m["type"] == "GuiUpdateMessage" and m["updates"] == {}]
+        assert len(noop) == 1 and noop[0]["uuid"] in client.model.gui, later
 
     asyncio.run(run())
 
