@@ -7,7 +7,8 @@ Starts ``app.py --port <free>`` and ``tests/bench/minimal_app.py --port <free>``
 (one after the other, never at once) and, for each, drives websocket clients that speak
 viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
 
-- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed);
+- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed),
+  and the decompressed bytes by message type;
 - drag: one client drags a velocity handle (a pose every 50 ms, as a browser does) while N
   others drag theirs; its latency pose sent → arrow at that pose *and* results HTML changed,
   p50 / p95 / max; bytes per update it receives; server CPU (share of one core, from
@@ -268,15 +269,46 @@ class Target:
         return f"1, 1, {0.05 + 0.01 * (k % 90):.2f}"
 
 
+def message_bytes(message: dict[str, Any]) -> int:
+    """A decoded message's msgpack size, its arrays counted as their raw bytes."""
+    import msgspec
+
+    def raw(obj: Any) -> Any:
+        if isinstance(obj, np.ndarray):
+            return obj.tobytes()
+        raise TypeError(f"cannot encode {type(obj).__name__}")
+
+    return len(msgspec.msgpack.encode(message, enc_hook=raw))
+
+
+def by_type(messages: list[dict[str, Any]], top: int = 8) -> str:
+    """"GuiHtml 20.1 KB (43), …": decompressed bytes and count of the largest message types."""
+    size: dict[str, int] = {}
+    count: dict[str, int] = {}
+    for m in messages:
+        kind = str(m.get("type", "?")).removesuffix("Message")
+        size[kind] = size.get(kind, 0) + message_bytes(m)
+        count[kind] = count.get(kind, 0) + 1
+    ranked = sorted(size, key=lambda k: -size[k])
+    rest = sum(size[k] for k in ranked[top:])
+    others = sum(count[k] for k in ranked[top:])
+    parts = [f"{k} {size[k] / 1024:.1f} KB ({count[k]})" for k in ranked[:top]]
+    return ", ".join(parts + [f"other {rest / 1024:.1f} KB ({others})"])
+
+
 async def fig_connect(url: str, table: Table, target: str) -> None:
     client = ViserClient(url)
+    messages: list[dict[str, Any]] = []
+    client.add_listener(lambda frame: messages.extend(frame.messages))
     await client.connect()
     seconds = await client.wait_ready()
     await client.wait_quiet(1.0)
     t = client.traffic
     table.put("data sent to a tab when it connects (wire / decompressed)", target,
               f"{t.wire_bytes / 1024:.1f} KB / {t.decompressed_bytes / 1024:.1f} KB "
-              f"in {t.frames} frames, built after {seconds * 1e3:.0f} ms")
+              f"in {t.frames} frames ({len(messages)} messages), built after "
+              f"{seconds * 1e3:.0f} ms")
+    table.put("connect: decompressed bytes by message type (count)", target, by_type(messages))
     await client.close()
 
 
