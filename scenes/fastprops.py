@@ -148,7 +148,8 @@ def release_last_frame(client: Any, uuid: str) -> None:
     viser 1.1.1's sending loop keeps the locals of the last frame it sent (the messages, their
     serialized dicts, the msgpack bytes and the compressed bytes) until it sends the next
     one: a tab that stays idle after its build held ~270 KB of its build (tracemalloc over 30
-    idle tabs: 608 KB per tab, 334 KB after one more small frame). Called after a build;
+    idle tabs: 608 KB per tab, 334 KB after one more small frame); and the client buffer's
+    tables are shrunk to what they hold. Called after a build;
     returns at once (the check runs on viser's event loop, every :data:`RELEASE_POLL` s). A
     client without viser's connection (a test's stand-in) is left as it is."""
     connection = getattr(client, "_websock_connection", None)
@@ -166,6 +167,14 @@ def release_last_frame(client: Any, uuid: str) -> None:
         if buffer.generator_cursors.get(client_id, -1) >= last:
             # Taken: the loop is sending that frame; this message goes in the next one.
             connection.queue_message(_messages.GuiUpdateMessage(uuid, {}))
+            # A dict keeps the size it once had: the buffer's tables, grown for the build's
+            # ~250 messages, are copied at the size of what they hold now (~15 KB a tab).
+            with buffer.buffer_lock:
+                for name in ("message_from_id", "id_from_redundancy_key",
+                             "ids_from_entity_state_key"):
+                    table = getattr(buffer, name, None)
+                    if isinstance(table, dict):
+                        setattr(buffer, name, dict(table))
         elif time.monotonic() < deadline:
             loop.call_later(RELEASE_POLL, check)
 

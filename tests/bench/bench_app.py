@@ -18,7 +18,8 @@ viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
   typists' time until the panel changed and until the exact form (the typed radical as
   MathML) is shown; the minimal app has no exact forms, its typists type decimals;
 - 30 clients connecting at once: time until all are built;
-- memory (a fresh server): RSS at start, with 100 idle tabs, after those and 300 more left;
+- memory (a fresh server): RSS at start, with 100 idle tabs, after those and 300 more left
+  (per idle tab; also the first tab apart, which pays one-off imports and caches);
 - one real headless chromium page: type a number into the ``ṗ1`` field → the results block's
   DOM changed (an in-page MutationObserver; the time from the input event), p50 / p95; for the
   app also exact expressions → exact form shown.
@@ -419,7 +420,10 @@ async def fig_memory(target: Target, s: Settings, table: Table) -> None:
     try:
         await asyncio.sleep(1.0)
         start = server.rss_mb()
-        idle = await connect_many(server.url, s.idle_tabs)
+        idle = await connect_many(server.url, 1)
+        await asyncio.sleep(1.0)
+        first_tab = server.rss_mb()
+        idle += await connect_many(server.url, s.idle_tabs - 1)
         await asyncio.sleep(1.0)
         with_idle = server.rss_mb()
         await close_all(idle)
@@ -432,7 +436,9 @@ async def fig_memory(target: Target, s: Settings, table: Table) -> None:
         table.put(f"server memory: start / {s.idle_tabs} idle tabs / after they and "
                   f"{s.churn} more left", target.name,
                   f"{start:.0f} / {with_idle:.0f} / {after:.0f} MB "
-                  f"({(with_idle - start) / max(1, s.idle_tabs) * 1024:.0f} KB per idle tab)")
+                  f"({(with_idle - start) / max(1, s.idle_tabs) * 1024:.0f} KB per idle tab; "
+                  f"the first tab {(first_tab - start) * 1024:.0f} KB, each later one "
+                  f"{(with_idle - first_tab) / max(1, s.idle_tabs - 1) * 1024:.0f} KB)")
     finally:
         server.stop()
     if "Traceback" in server.stderr():
