@@ -15,6 +15,9 @@ that changes its internals fails there, not in a classroom.
 
 from __future__ import annotations
 
+import functools
+import itertools
+import secrets
 import time
 from typing import Any
 
@@ -86,3 +89,114 @@ def set_slider_marks(handle: Any, marks: tuple[tuple[float, str], ...] | None) -
     built = _build_slider_marks(marks)
     handle._impl.props._marks = built
     handle._queue_update("_marks", built)
+
+
+def share_prop_hints() -> None:
+    """Compute each viser props class's type hints once per process, not once per handle.
+
+    viser 1.1.1 gives every handle a ``cached_property`` ``_prop_hints`` =
+    ``typing.get_type_hints(props class)``, evaluated on the handle's first property
+    assignment, which every ``add_*`` makes (its pose and visibility): about a third of the
+    server's time to build a new tab went there (cProfile of ``Session(...)``). The hints
+    depend on the class only and viser only reads them, so one dict per class is shared by
+    every handle. Idempotent."""
+    from viser import _assignable_props_api as api
+
+    if getattr(api.get_type_hints, "_k8_shared", False):
+        return
+    cached = functools.lru_cache(maxsize=None)(api.get_type_hints)
+    cached._k8_shared = True  # type: ignore[attr-defined]
+    api.get_type_hints = cached  # type: ignore[assignment]
+
+
+CONNECT_WINDOW = 1024
+"""Messages per websocket frame for a tab (viser 1.1.1 sends at most 128 per frame)."""
+
+
+def widen_window(client: Any, size: int = CONNECT_WINDOW) -> None:
+    """Let ``client``'s outgoing frames hold up to ``size`` messages.
+
+    A new tab gets ~250 messages; viser 1.1.1 cuts its outgoing batches at 128 messages, and
+    each batch is compressed on its own (zstd, no shared dictionary), so the second batch
+    repeats what the first taught the compressor (the style sheet's class names, the
+    elements' container ids): one frame for the whole build is ~13 % fewer bytes on the wire.
+    A client without viser's connection (a test's stand-in) is left as it is."""
+    connection = getattr(client, "_websock_connection", None)
+    buffer = getattr(connection, "get_message_buffer", lambda: None)()
+    if buffer is not None and getattr(buffer, "max_window_size", size) < size:
+        buffer.max_window_size = size
+
+
+_ID_PREFIX = "k" + secrets.token_hex(3)
+"""This process's GUI ids begin with it (random per process: a tab still open on a restarted
+server never meets an id of the old process)."""
+_ID_COUNTER = itertools.count(1)
+
+
+def short_gui_id() -> str:
+    """A GUI element id unique in this process: the process's prefix and a counter."""
+    return f"{_ID_PREFIX}-{next(_ID_COUNTER):x}"  # next() on a count is atomic under the GIL
+
+
+def short_gui_ids() -> None:
+    """Give viser's GUI elements short, sequential ids instead of random UUIDs.
+
+    Every GUI element, folder and container is named by its id in the messages (its own,
+    its container's, every update's), and a new tab gets ~110 of them: random UUIDs are
+    incompressible, ~2.8 KB of the ~18 KB a tab received on the wire. Ids of one process
+    share their prefix and differ in a few hex digits, which zstd compresses well. An id
+    need only be unique among the elements one browser tab has (viser routes a tab's
+    messages to the server's shared GUI and to that tab's own, each looking ids up in its
+    own table): a per-process counter is. Idempotent."""
+    from viser import _gui_api, _gui_handles
+
+    _gui_handles._make_uuid = short_gui_id
+    _gui_api._make_uuid = short_gui_id
+
+
+RELEASE_POLL = 0.05
+"""Seconds between looks at whether a tab's build has been taken for sending."""
+RELEASE_GIVE_UP = 60.0
+
+
+def release_last_frame(client: Any, uuid: str) -> None:
+    """Once what ``client`` was sent so far has been taken for sending, send it one no-op
+    message (an empty update of the GUI element ``uuid``: the browser leaves it as it is).
+
+    viser 1.1.1's sending loop keeps the locals of the last frame it sent (the messages, their
+    serialized dicts, the msgpack bytes and the compressed bytes) until it sends the next
+    one: a tab that stays idle after its build held ~270 KB of its build (tracemalloc over 30
+    idle tabs: 608 KB per tab, 334 KB after one more small frame); and the client buffer's
+    tables are shrunk to what they hold. Called after a build;
+    returns at once (the check runs on viser's event loop, every :data:`RELEASE_POLL` s). A
+    client without viser's connection (a test's stand-in) is left as it is."""
+    connection = getattr(client, "_websock_connection", None)
+    if connection is None:
+        return
+    buffer = connection.get_message_buffer()
+    last = buffer.message_counter - 1
+    client_id = client.client_id
+    loop = buffer.event_loop
+    deadline = time.monotonic() + RELEASE_GIVE_UP
+
+    def check() -> None:
+        if buffer.done:
+            return
+        if buffer.generator_cursors.get(client_id, -1) >= last:
+            # Taken: the loop is sending that frame; this message goes in the next one.
+            connection.queue_message(_messages.GuiUpdateMessage(uuid, {}))
+            # A dict keeps the size it once had: the buffer's tables, grown for the build's
+            # ~250 messages, are copied at the size of what they hold now (~15 KB a tab).
+            with buffer.buffer_lock:
+                for name in ("message_from_id", "id_from_redundancy_key",
+                             "ids_from_entity_state_key"):
+                    table = getattr(buffer, name, None)
+                    if isinstance(table, dict):
+                        setattr(buffer, name, dict(table))
+        elif time.monotonic() < deadline:
+            loop.call_later(RELEASE_POLL, check)
+
+    try:
+        loop.call_soon_threadsafe(check)
+    except RuntimeError:  # the event loop is closed (the server stopped)
+        pass

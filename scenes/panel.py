@@ -12,6 +12,7 @@ handles without re-entering the session.
 
 from __future__ import annotations
 
+import functools
 import re
 import threading
 import time
@@ -114,11 +115,19 @@ def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
     handle.value = value  # type: ignore[misc]
 
 
+@functools.lru_cache(maxsize=4)
 def compact_css(css: str) -> str:
-    """The style sheet without comments and runs of white space (sent to every tab)."""
+    """The style sheet without comments and runs of white space (sent to every tab; computed
+    once per style sheet, not per tab)."""
     css = re.sub(r"/\*.*?\*/", "", css, flags=re.S)
     css = re.sub(r"\s+", " ", css)
     return re.sub(r"\s*([{};:,>])\s*", r"\1", css).strip()
+
+
+@functools.lru_cache(maxsize=4)
+def style_html(css: str) -> str:
+    """The style element every tab gets (one string shared by every tab's handle)."""
+    return f"<style>{compact_css(css)}</style>" if css else ""
 
 
 class Panel:
@@ -137,7 +146,7 @@ class Panel:
                                 brand_color=(0, 114, 178))
         except Exception:  # noqa: BLE001 - cosmetic only
             pass
-        self.style = gui.add_html(f"<style>{compact_css(css)}</style>" if css else "")
+        self.style = gui.add_html(style_html(css))
         self.header = gui.add_html(HEADER_HTML)
         self.preset = gui.add_dropdown("Preset", options=tuple(self.option_to_id),
                                        initial_value=next(iter(self.option_to_id)))

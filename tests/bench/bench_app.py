@@ -7,7 +7,8 @@ Starts ``app.py --port <free>`` and ``tests/bench/minimal_app.py --port <free>``
 (one after the other, never at once) and, for each, drives websocket clients that speak
 viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
 
-- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed);
+- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed),
+  and the decompressed bytes by message type;
 - drag: one client drags a velocity handle (a pose every 50 ms, as a browser does) while N
   others drag theirs; its latency pose sent → arrow at that pose *and* results HTML changed,
   p50 / p95 / max; bytes per update it receives; server CPU (share of one core, from
@@ -17,7 +18,8 @@ viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
   typists' time until the panel changed and until the exact form (the typed radical as
   MathML) is shown; the minimal app has no exact forms, its typists type decimals;
 - 30 clients connecting at once: time until all are built;
-- memory (a fresh server): RSS at start, with 100 idle tabs, after those and 300 more left;
+- memory (a fresh server): RSS at start, with 100 idle tabs, after those and 300 more left
+  (per idle tab; also the first tab apart, which pays one-off imports and caches);
 - one real headless chromium page: type a number into the ``ṗ1`` field → the results block's
   DOM changed (an in-page MutationObserver; the time from the input event), p50 / p95; for the
   app also exact expressions → exact form shown.
@@ -268,15 +270,46 @@ class Target:
         return f"1, 1, {0.05 + 0.01 * (k % 90):.2f}"
 
 
+def message_bytes(message: dict[str, Any]) -> int:
+    """A decoded message's msgpack size, its arrays counted as their raw bytes."""
+    import msgspec
+
+    def raw(obj: Any) -> Any:
+        if isinstance(obj, np.ndarray):
+            return obj.tobytes()
+        raise TypeError(f"cannot encode {type(obj).__name__}")
+
+    return len(msgspec.msgpack.encode(message, enc_hook=raw))
+
+
+def by_type(messages: list[dict[str, Any]], top: int = 8) -> str:
+    """"GuiHtml 20.1 KB (43), …": decompressed bytes and count of the largest message types."""
+    size: dict[str, int] = {}
+    count: dict[str, int] = {}
+    for m in messages:
+        kind = str(m.get("type", "?")).removesuffix("Message")
+        size[kind] = size.get(kind, 0) + message_bytes(m)
+        count[kind] = count.get(kind, 0) + 1
+    ranked = sorted(size, key=lambda k: -size[k])
+    rest = sum(size[k] for k in ranked[top:])
+    others = sum(count[k] for k in ranked[top:])
+    parts = [f"{k} {size[k] / 1024:.1f} KB ({count[k]})" for k in ranked[:top]]
+    return ", ".join(parts + [f"other {rest / 1024:.1f} KB ({others})"])
+
+
 async def fig_connect(url: str, table: Table, target: str) -> None:
     client = ViserClient(url)
+    messages: list[dict[str, Any]] = []
+    client.add_listener(lambda frame: messages.extend(frame.messages))
     await client.connect()
     seconds = await client.wait_ready()
     await client.wait_quiet(1.0)
     t = client.traffic
     table.put("data sent to a tab when it connects (wire / decompressed)", target,
               f"{t.wire_bytes / 1024:.1f} KB / {t.decompressed_bytes / 1024:.1f} KB "
-              f"in {t.frames} frames, built after {seconds * 1e3:.0f} ms")
+              f"in {t.frames} frames ({len(messages)} messages), built after "
+              f"{seconds * 1e3:.0f} ms")
+    table.put("connect: decompressed bytes by message type (count)", target, by_type(messages))
     await client.close()
 
 
@@ -387,7 +420,10 @@ async def fig_memory(target: Target, s: Settings, table: Table) -> None:
     try:
         await asyncio.sleep(1.0)
         start = server.rss_mb()
-        idle = await connect_many(server.url, s.idle_tabs)
+        idle = await connect_many(server.url, 1)
+        await asyncio.sleep(1.0)
+        first_tab = server.rss_mb()
+        idle += await connect_many(server.url, s.idle_tabs - 1)
         await asyncio.sleep(1.0)
         with_idle = server.rss_mb()
         await close_all(idle)
@@ -400,7 +436,9 @@ async def fig_memory(target: Target, s: Settings, table: Table) -> None:
         table.put(f"server memory: start / {s.idle_tabs} idle tabs / after they and "
                   f"{s.churn} more left", target.name,
                   f"{start:.0f} / {with_idle:.0f} / {after:.0f} MB "
-                  f"({(with_idle - start) / max(1, s.idle_tabs) * 1024:.0f} KB per idle tab)")
+                  f"({(with_idle - start) / max(1, s.idle_tabs) * 1024:.0f} KB per idle tab; "
+                  f"the first tab {(first_tab - start) * 1024:.0f} KB, each later one "
+                  f"{(with_idle - first_tab) / max(1, s.idle_tabs - 1) * 1024:.0f} KB)")
     finally:
         server.stop()
     if "Traceback" in server.stderr():
