@@ -370,8 +370,8 @@ class ExactDerivation:
 
 
 TypesetKey = tuple[str, ...]
-"""("typeset", id, path) or, for an uploaded file, ("typeset", id, path, name, text)."""
-"""An exercise preset's earned answers typeset: ``("typeset", preset id, preset file)``."""
+"""An exercise preset's earned answers typeset: ``("typeset", preset id, preset file)``, or
+for a file uploaded into a tab ``("typeset", preset id, path, name, text)``."""
 
 
 def typeset_key(preset: Preset) -> TypesetKey | None:

@@ -132,7 +132,7 @@ def _same_camera(a: Projection, b: Projection) -> bool:
 
 
 def _same_size(a: Headline | None, b: Headline | None) -> bool:
-    return (a is None) == (b is None) and (a is None or b is None or a.size == b.size)
+    return a.size == b.size if a is not None and b is not None else a is b
 
 
 class View:
@@ -157,8 +157,6 @@ class View:
         self._generation = 0
         self._layout_key: Any = None
         self._layout: Layout | None = None
-        self._layout_labels: tuple[Label, ...] = ()
-        """The labels :attr:`_layout` was made (or carried) for."""
         self._layout_time = -math.inf
         """When the last full layout was made (time.monotonic)."""
         self._carry = False
@@ -179,8 +177,6 @@ class View:
         self._body_click: BodyClick | None = None
         self.labels: list[Node] = []
         """Every scene label of the preset (and the world frame's), for the tests."""
-        self._opening: tuple[Scales, np.ndarray, np.ndarray, np.ndarray, Viewport] | None = None
-        """The opening camera's inputs and eye (refitted if the viewport turns out other)."""
         self.scene.set_up_direction("+z")
         # Flat light (one ambient light, no directional lights, no environment map, hence no
         # shadow pass either): a mesh shows one colour whatever its orientation, the colour
@@ -517,8 +513,6 @@ class View:
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
         screen = self.screen()
         eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
-        self._opening = (sc, content, direction, np.asarray(eye, float),
-                         Viewport(screen.width, screen.height, right_limit=screen.right_limit))
         self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
         self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size,
                                              fov=screen.fov)
@@ -787,14 +781,13 @@ class View:
                     and now - self._layout_time < DRAG_LAYOUT_INTERVAL
                     and self._layout_key is not None and self._layout_key[2] == key[2]
                     and _same_size(self._layout_key[1], headline)):
-                carried = carry_layout(self._layout, self._layout_labels, labels,
+                carried = carry_layout(self._layout, self._layout_key[0], labels,
                                        self.projection, self.viewport)
             if carried is None:
                 carried = layout_labels(labels, self.projection, self.viewport,
                                         headline=headline)
                 self._layout_time = now
             self._layout = carried
-            self._layout_labels = labels
             self._layout_key = key
             self._layout_projection = self.projection
         layout = self._layout
@@ -870,7 +863,6 @@ class View:
         # reported its viewport is suspected of the browser-vs-computed camera offsets seen
         # in CI's pixel tests, and is off): the labels follow the camera the browser has.
         self.projection, self.viewport = projection, viewport
-        refit = 0
         self._apply_layout()
         nodes, _, headline = self._layout_input
         changes = sum(node.commit() for node in nodes)
@@ -878,7 +870,7 @@ class View:
             changes += self.leaders.commit()
         if headline is not None:
             changes += self.verdict.commit()
-        return changes + refit
+        return changes
 
     # ---- results -------------------------------------------------------------------------
 
