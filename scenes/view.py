@@ -16,6 +16,7 @@ label. The student's drags go out through the ``on_gizmo`` callback.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import time
@@ -131,6 +132,20 @@ def _same_camera(a: Projection, b: Projection) -> bool:
                                                        (a.right, b.right), (a.up, b.up))))
 
 
+def _same_pose(a: Projection, b: Projection, size: float) -> bool:
+    """The two cameras are at the same place and look the same way, to the browser's single
+    precision (``size``: the scene's length scale)."""
+    tol = 1e-5 * (size + float(np.abs(b.eye).max()))
+    return bool(np.allclose(a.eye, b.eye, rtol=0.0, atol=tol) and np.allclose(
+        a.forward, b.forward, rtol=0.0, atol=1e-5) and np.allclose(a.up, b.up, rtol=0.0,
+                                                                    atol=1e-5))
+
+
+STALE_CAMERAS = 4
+"""How many cameras the server replaced, without the browser having reported the newest one
+yet, are remembered as stale (:meth:`View.follow_camera`)."""
+
+
 def _same_size(a: Headline | None, b: Headline | None) -> bool:
     return a.size == b.size if a is not None and b is not None else a is b
 
@@ -147,6 +162,11 @@ class View:
         """The camera the labels are laid out for: the one this preset opened with, then the
         client's live camera (:meth:`follow_camera`)."""
         self._layout_projection: Projection | None = None
+        self._stale: list[Projection] = []
+        """Cameras the server replaced (:meth:`_set_camera`) that the browser may still report:
+        it reports its camera whenever its canvas is resized (viser lowers the canvas's pixel
+        ratio when frames are slow), also before it has applied a camera just sent. Cleared
+        when the browser reports the camera the server set, or one of its own."""
         self.leaders: Node | None = None
         self._layout_input: tuple[Any, ...] | None = None
         """The last update's label layout input: (labelled nodes, labels, fixed, headline)."""
@@ -514,6 +534,8 @@ class View:
         screen = self.screen()
         eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
         self.viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
+        if self.projection is not None:
+            self._stale = [self.projection, *self._stale][:STALE_CAMERAS]
         self.projection = Projection.look_at(eye, target, self.viewport, near=1e-6 * sc.size,
                                              fov=screen.fov)
         try:
@@ -856,6 +878,17 @@ class View:
                                                 near=1e-6 * self.scales.size)
         except ValueError:
             return 0
+        size = self.scales.size
+        if self.projection is not None and _same_pose(projection, self.projection, size):
+            self._stale = []  # the browser has the camera laid out for
+        elif any(_same_pose(projection, old, size) for old in self._stale):
+            # A camera the server has replaced, reported late: keep the new one (at the
+            # reported viewport size).
+            assert self.projection is not None
+            projection = dataclasses.replace(self.projection,
+                                             half_height_px=0.5 * viewport.height)
+        else:
+            self._stale = []  # the student's own camera (an orbit, a zoom)
         if (self.projection is not None and viewport == self.viewport
                 and _same_camera(projection, self.projection)):
             return 0

@@ -472,6 +472,43 @@ def test_a_viewport_reported_after_the_opening_camera_moves_only_the_labels() ->
         server.stop()
 
 
+def test_a_camera_the_server_replaced_reported_late_keeps_the_new_camera() -> None:
+    """The browser reports its camera whenever its canvas is resized, also before it has
+    applied a camera the server just sent (seen in headless chromium when viser lowers the
+    canvas's pixel ratio). After a preset change, a report of the previous preset's camera
+    keeps the layout on the new camera (at the reported size); the new camera reported clears
+    that, and from then on any other camera (an orbit) is followed, the old one included."""
+    from scenes.view import Viewport
+    from tests.test_session import make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "exercise-8.13") as s:
+            v = s.view
+            old = v.projection
+            assert old is not None
+            fov = 2 * np.arctan(old.tan_half_fov)
+            s.load_preset("example-8.3.1")
+            assert s.wait_idle()
+            new = v.projection
+            assert new is not None and not np.allclose(new.eye, old.eye)
+            with s.lock:
+                v.follow_camera(old.eye, camera_wxyz(old), fov, 1680, 945)
+                assert v.projection is not None
+                assert np.array_equal(v.projection.eye, new.eye)
+                assert np.array_equal(v.projection.forward, new.forward)
+                assert v.viewport == Viewport(1680.0, 945.0, right_limit=v.viewport.right_limit)
+                assert v.projection.half_height_px == 0.5 * 945
+                # The browser reports the new camera: no change; then it orbits back to the
+                # old camera's pose, which is now the student's and is followed.
+                assert v.follow_camera(new.eye, camera_wxyz(new), fov, 1680, 945) == 0
+                assert v.follow_camera(old.eye, camera_wxyz(old), fov, 1680, 945) > 0
+                assert np.allclose(v.projection.eye, old.eye)
+                assert np.allclose(v.projection.forward, old.forward)
+    finally:
+        server.stop()
+
+
 # ----------------------------------------------------------------------------- drag steps
 
 

@@ -13,22 +13,17 @@ Screenshots: ``tests/screenshots/labels-<size>-<preset>-{open,orbit}.png``.
 
 from __future__ import annotations
 
-import contextlib
-import io
-import threading
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
-import viser
 
-from app import STYLE
-from scenes.labels import Projection, Viewport
+from scenes.labels import Viewport
 from scenes.presets import load_presets
 from scenes.session import Session
-from tests.conftest import dismiss_webgl_notice
+from tests.inprocess import Server, camera_settled, open_tab, reported_projection
+from tests.inprocess import server as server  # noqa: F401 - the module's fixture
 
 pytestmark = pytest.mark.browser
 
@@ -52,89 +47,18 @@ MEASURE = """([texts, font]) => {
 }"""
 
 
-class Server:
-    """A viser server in this process with the app's sessions (one per tab)."""
-
-    def __init__(self) -> None:
-        with contextlib.redirect_stdout(io.StringIO()):
-            self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-        self.url = f"http://127.0.0.1:{self.server.get_port()}/"
-        self.present = False
-        self.sessions: dict[int, Session] = {}
-        self.lock = threading.Lock()
-        css = STYLE.read_text(encoding="utf-8")
-
-        @self.server.on_client_connect
-        def _connect(client: Any) -> None:
-            session = Session(client, PRESETS, css=css, present=self.present)
-            with self.lock:
-                self.sessions[client.client_id] = session
-
-        @self.server.on_client_disconnect
-        def _disconnect(client: Any) -> None:
-            with self.lock:
-                session = self.sessions.pop(client.client_id, None)
-            if session is not None:
-                session.close()
-
-    def newest(self, timeout: float = 30.0) -> Session:
-        deadline = time.monotonic() + timeout
-        seen = set(self.sessions)
-        while time.monotonic() < deadline:
-            with self.lock:
-                if self.sessions:
-                    return self.sessions[max(self.sessions)]
-            time.sleep(0.05)
-        raise AssertionError(f"no session connected (had {seen})")
-
-
-@pytest.fixture(scope="module")
-def server() -> Iterator[Server]:
-    s = Server()
-    try:
-        yield s
-    finally:
-        for session in list(s.sessions.values()):
-            session.close()
-        s.server.stop()
-
-
-def camera_settled(session: Session, quiet: float = 0.6, timeout: float = 20.0) -> None:
-    """Wait until the browser's camera has not moved for ``quiet`` s and the session has laid
-    the labels out for it: its layout camera is at the reported camera's position (a camera
-    report handed over late, on a loaded machine, is not yet laid out when the session is
-    idle)."""
-    deadline = time.monotonic() + timeout
-    cam = session.client.camera
-    last = None
-    since = time.monotonic()
-    while time.monotonic() < deadline:
-        state = cam._state
-        key = (tuple(state.position), tuple(state.wxyz), state.image_width)
-        if key != last:
-            last, since = key, time.monotonic()
-        elif time.monotonic() - since >= quiet and session.wait_idle(5.0):
-            with session.lock:
-                p, sc = session.view.projection, session.view.scales
-            if p is not None and sc is not None and np.allclose(
-                    p.eye, state.position, rtol=0.0, atol=1e-9 * sc.size):
-                return
-        time.sleep(0.05)
-    raise AssertionError("the camera did not settle (or was not laid out for)")
-
-
 def label_boxes(session: Session, page: Any) -> tuple[list[tuple[str, tuple]], Viewport]:
-    """Every shown label's box in page pixels (x right, y down), as the browser draws it for
-    the camera it reported."""
-    cam = session.client.camera
-    width, height = float(cam.image_width), float(cam.image_height)
-    viewport = Viewport(width, height)
+    """Every shown label's box in page pixels (CSS px, x right, y down), as the browser draws
+    it for the camera it reported (in its canvas's pixels, which are CSS px times the pixel
+    ratio: viser lowers that ratio when frames are slow), and the page's viewport."""
     with session.lock:
         view = session.view
-        projection = Projection.from_camera(cam.position, cam.wxyz, cam.fov, viewport,
-                                            near=1e-9)
+        projection, canvas = reported_projection(session)
         shown = [(n.text, n.scale, n.anchor, n.position) for n in view.labels
                  if n.shown and n.handle is not None and n.text]
+    width, height = float(page.viewport_size["width"]), float(page.viewport_size["height"])
+    css = width / canvas.width
+    viewport = Viewport(width, height)
     sizes = page.evaluate(MEASURE, [[[t, EM_PX * s] for t, s, _, _ in shown], FONT_STACK])
     out = []
     for (text, _, anchor, position), (w, ascent, descent) in zip(shown, sizes):
@@ -143,7 +67,7 @@ def label_boxes(session: Session, page: Any) -> tuple[list[tuple[str, tuple]], V
         assert px is not None, f"{text!r} is behind the camera"
         line = ascent + descent
         bw, bh = w + 0.2 * line, 1.2 * line
-        cx, cy = width / 2 + px[0], height / 2 - px[1]
+        cx, cy = width / 2 + css * px[0], height / 2 - css * px[1]
         out.append((text, (cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2)))
     return out, viewport
 
@@ -195,15 +119,7 @@ def test_labels_apart_and_on_screen_for_every_preset(
         browser: Any, server: Server, screenshot_dir: Any, size_name: str) -> None:
     size, present = SIZES[size_name]
     server.present = present
-    context = browser.new_context(viewport=size)
-    try:
-        page = context.new_page()
-        page.set_default_timeout(30_000)
-        page.goto(server.url)
-        # The first render of a 1920×1080 tab in software WebGL on a shared machine.
-        page.wait_for_selector(".k8-results .verdict", state="attached", timeout=120_000)
-        dismiss_webgl_notice(page)
-        session = server.newest()
+    with open_tab(browser, server, size) as (page, session):
         counts = {}
         for pid in PRESETS:
             load(session, pid)
@@ -219,32 +135,20 @@ def test_labels_apart_and_on_screen_for_every_preset(
             counts[pid] = (n_open, n_orbit)
         # Every preset shows its points' names and more (ω, C, the arrows' names, ...).
         assert all(n >= 5 for n, _ in counts.values()), counts
-    finally:
-        context.close()
 
 
 def test_the_reported_camera_is_the_opening_camera(browser: Any, server: Server) -> None:
     """The browser reports the camera the preset opened with: the projection read from its
     report (OpenCV axes) is the one the layout was first made for."""
     server.present = False
-    context = browser.new_context(viewport=SIZES["1280x720"][0])
-    try:
-        page = context.new_page()
-        page.goto(server.url)
-        page.wait_for_selector(".k8-results .verdict", state="attached", timeout=120_000)
-        session = server.newest()
+    with open_tab(browser, server, SIZES["1280x720"][0]) as (_, session):
         load(session, "example-8.3.1")
-        camera_settled(session)
-        cam = session.client.camera
-        view = session.view
-        reported = Projection.from_camera(cam.position, cam.wxyz, cam.fov, view.viewport, 1e-9)
         with session.lock:
-            assert view.projection is not None
-            for a, b in ((reported.eye, view.projection.eye),
-                         (reported.forward, view.projection.forward),
-                         (reported.right, view.projection.right),
-                         (reported.up, view.projection.up)):
-                assert np.allclose(a, b, atol=1e-4 * (1 + np.abs(b).max())), (a, b)
-            assert reported.tan_half_fov == pytest.approx(view.projection.tan_half_fov)
-    finally:
-        context.close()
+            opening = session.view.projection
+        assert opening is not None
+        camera_settled(session)
+        reported, _ = reported_projection(session)
+        for a, b in ((reported.eye, opening.eye), (reported.forward, opening.forward),
+                     (reported.right, opening.right), (reported.up, opening.up)):
+            assert np.allclose(a, b, atol=1e-4 * (1 + np.abs(b).max())), (a, b)
+        assert reported.tan_half_fov == pytest.approx(opening.tan_half_fov)

@@ -16,6 +16,15 @@ from kinematics.forward import snap_to_rigid, velocity_field
 from kinematics.grammar_float import read_vector_text
 from scenes.presets import load_presets
 from scenes.state import state_from_preset
+from tests.conftest import VIEWPORT
+from tests.inprocess import (
+    Server,
+    camera_settled,
+    open_tab,
+    page_pixel,
+    reported_projection,
+)
+from tests.inprocess import server as server  # noqa: F401 - the module's fixture
 from tests.test_app_browser import (
     field_label_locator,
     row_math,
@@ -112,48 +121,36 @@ def test_the_noise_plot_appears_and_changes_with_the_slider(open_page: Any,
     page.screenshot(path=str(screenshot_dir / "noise-8.3.1.png"))
 
 
-def test_a_click_on_the_body_adds_a_point_there(open_page: Any, screenshot_dir: Any) -> None:
-    """A real mouse click on the cube's face nearest the opening camera (computed as the app
-    computes that camera), with "Add points by clicking the body" ticked."""
+def test_a_click_on_the_body_adds_a_point_there(browser: Any, server: Server,
+                                                screenshot_dir: Any) -> None:
+    """A real mouse click on the cube's face seen most squarely by the browser's camera, with
+    "Add points by clicking the body" ticked. The app runs in this process: the spot is
+    projected with the camera the browser reported."""
     import re
 
-    from kinematics import analyze
-    from scenes.bodies import build_body
-    from scenes.camera import Screen, camera_content, fit_angular, frame, view_direction
-    from scenes.drawing import fit_scales
-    from tests.test_app_browser import project
-
     pid = "example-8.2.1c"  # the unit cube [0, 1]³
-    page = open_page()
-    select_preset(page, pid)
-    preset = PRESETS[pid]
-    state = state_from_preset(preset)
-    scales = fit_scales(state, build_body(preset.body))
-    first = analyze(preset.points, preset.velocities)
-    fit_angular(scales, first.omega, first.omega_dot)
-    content = camera_content(scales, state, first.omega, first.omega_dot,
-                             (first.screw_axis.point, first.screw_axis.direction))
-    size = page.viewport_size
-    eye, target = frame(content, view_direction(state.points(), first.omega, first.omega_dot),
-                        Screen(size["width"], size["height"]))
-    faces = [(c, n) for k in range(3) for s in (0.0, 1.0)
-             for c, n in [(np.where(np.arange(3) == k, s, 0.5), np.eye(3)[k] * (2 * s - 1))]]
-    # the face seen most squarely; a spot off its centre (the centre may hold an arrow)
-    center, normal = max(faces, key=lambda f: np.dot(f[1], eye - f[0]) / np.linalg.norm(
-        eye - f[0]))
-    along = np.abs(normal)
-    spot = center + 0.25 * (np.roll(along, 1) + np.roll(along, 2))
-    open_folder(page, "Points (add, remove)")
-    page.get_by_text("Add points by clicking the body", exact=True).click()
-    page.wait_for_timeout(1000)
-    x, y = project(page, eye, target, spot)
-    page.mouse.click(x, y)
-    page.get_by_text("Added P5").wait_for()
-    text = page.get_by_text("Added P5").inner_text()
-    found = re.search(r"at \(([^)]*)\)", text)
-    assert found, text
-    got = np.array([float(t.replace("−", "-")) for t in found.group(1).split(",")])
-    assert abs(np.dot(got - center, normal)) < 1e-6  # on that face
-    assert np.linalg.norm(got - spot) < 0.05, (got, spot)  # where the mouse was
-    field_label_locator(page, "ṗ5").first.wait_for()
-    page.screenshot(path=str(screenshot_dir / "click-8.2.1c.png"))
+    with open_tab(browser, server, VIEWPORT) as (page, session):
+        select_preset(page, pid)
+        camera_settled(session)
+        eye = reported_projection(session)[0].eye
+        faces = [(c, n) for k in range(3) for s in (0.0, 1.0)
+                 for c, n in [(np.where(np.arange(3) == k, s, 0.5), np.eye(3)[k] * (2 * s - 1))]]
+        # the face seen most squarely; a spot off its centre (the centre may hold an arrow)
+        center, normal = max(faces, key=lambda f: np.dot(f[1], eye - f[0]) / np.linalg.norm(
+            eye - f[0]))
+        along = np.abs(normal)
+        spot = center + 0.25 * (np.roll(along, 1) + np.roll(along, 2))
+        open_folder(page, "Points (add, remove)")
+        page.get_by_text("Add points by clicking the body", exact=True).click()
+        page.wait_for_timeout(1000)
+        x, y = page_pixel(session, page, spot)
+        page.mouse.click(x, y)
+        page.get_by_text("Added P5").wait_for()
+        text = page.get_by_text("Added P5").inner_text()
+        found = re.search(r"at \(([^)]*)\)", text)
+        assert found, text
+        got = np.array([float(t.replace("−", "-")) for t in found.group(1).split(",")])
+        assert abs(np.dot(got - center, normal)) < 1e-6  # on that face
+        assert np.linalg.norm(got - spot) < 0.05, (got, spot)  # where the mouse was
+        field_label_locator(page, "ṗ5").first.wait_for()
+        page.screenshot(path=str(screenshot_dir / "click-8.2.1c.png"))

@@ -14,24 +14,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-from kinematics import analyze
-from scenes.bodies import build_body
 from scenes.camera import (
-    FOV,
-    MIN_DISTANCE,
     PANEL_PX,
     PANEL_PX_PRESENT,
-    Screen,
-    camera_content,
-    fit_angular,
-    frame,
-    view_direction,
 )
-from scenes.drawing import fit_scales
 from scenes.presets import load_presets
 from scenes.results_html import preset_option
-from scenes.state import state_from_preset
 from tests.conftest import app_stderr, dismiss_webgl_notice, start_app, stop_app
+from tests.inprocess import Server, camera_settled, open_tab, page_pixel
+from tests.inprocess import server as server  # noqa: F401 - the module's fixture
 from tests.test_app_browser import select_preset
 
 pytestmark = pytest.mark.browser
@@ -188,37 +179,10 @@ def test_screenshots_projector_and_laptop(open_at: Any, screenshot_dir: Any) -> 
                 pid, selector, box)
 
 
-def opening_camera(preset_id: str, screen: Screen) -> tuple[np.ndarray, np.ndarray, Any, Any]:
-    preset = PRESETS[preset_id]
-    state = state_from_preset(preset)
-    sc = fit_scales(state, build_body(preset.body))
-    first = analyze(preset.points, preset.velocities, preset.accelerations)
-    fit_angular(sc, first.omega, first.omega_dot)
-    axis = None if first.screw_axis is None else (first.screw_axis.point,
-                                                  first.screw_axis.direction)
-    content = camera_content(sc, state, first.omega, first.omega_dot, axis)
-    eye, target = frame(content, view_direction(state.points(), first.omega, first.omega_dot),
-                        screen, min_distance=MIN_DISTANCE * sc.size)
-    return eye, target, sc, first
-
-
-def to_pixel(screen: Screen, eye: np.ndarray, target: np.ndarray, point: np.ndarray
-             ) -> tuple[float, float]:
-    f = (target - eye) / np.linalg.norm(target - eye)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r = r / np.linalg.norm(r)
-    u = np.cross(r, f)
-    d = np.asarray(point, float) - eye
-    k = 0.5 * screen.height / np.tan(0.5 * FOV)
-    return (0.5 * screen.width + (d @ r) / (d @ f) * k,
-            0.5 * screen.height - (d @ u) / (d @ f) * k)
-
-
-SEARCH_PX = 20
-"""How far from the projected shaft a sample looks for the shaft's colour: the browser's
-camera can sit off the camera computed here from the data, by up to a shaft's width or more
-(not understood yet: seen in about one run in four). Nothing else within 20 px of ṗ1's or
-ω's sampled part is near their colours except the axis, which has ω's legend colour."""
+SEARCH_PX = 3
+"""How far from the projected shaft's centre line a sample looks for the shaft's colour: the
+projection is the browser's own camera, so this only allows for rasterisation and shading
+across the shaft (it is 6 px wide or more there)."""
 
 
 def shaft_pixels(image: np.ndarray, a: tuple[float, float], b: tuple[float, float],
@@ -246,36 +210,54 @@ def legend_colours(page: Any) -> list[tuple[int, int, int]]:
 
 
 def test_velocity_and_omega_arrows_render_in_their_legend_colours(
-        open_at: Any, screenshot_dir: Any) -> None:
+        browser: Any, server: Server, screenshot_dir: Any) -> None:
     """Exercise 8.13 on the projector: the shafts of ṗ1 and of ω, sampled on screen where
     nothing else is drawn over them (handles hidden), are the legend's dark blue and orange.
     ṗ1 is sampled from 15 % to 75 % of its length, ω from 86 % to 97 %: its inner part is
     inside the translucent ball and is seen through it, blended with the ball's colour
-    (measured (166, 124, 49) there, 65 units off)."""
+    (measured (166, 124, 49) there, 65 units off).
+
+    The app runs in this process: the arrows are where the session drew them, projected with
+    the camera the browser reported (a camera computed here from the data was off by a
+    shaft's width or more in about one run in four)."""
     from PIL import Image
 
     pid = "exercise-8.13"
-    page = open_at(PROJECTOR)
-    select_preset(page, pid)
-    blue, _, orange = legend_colours(page)[:3]
-    set_checkbox(page, "Show drag handles", False)
-    time.sleep(3.0)
-    path = screenshot_dir / f"colours-{pid}.png"
-    page.screenshot(path=str(path))
-    image = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    server.present = True
+    with open_tab(browser, server, PROJECTOR) as (page, session):
+        session.load_preset(pid)
+        assert session.wait_idle(20.0)
+        session.to_explore()  # an exercise opens in Solve mode, without ω
+        assert session.wait_idle(20.0)
+        blue, _, orange = legend_colours(page)[:3]
+        session.set_show_handles(False)
+        camera_settled(session)
+        time.sleep(1.0)  # the last frame drawn (software WebGL)
+        path = screenshot_dir / f"colours-{pid}.png"
+        page.screenshot(path=str(path))
+        image = np.asarray(Image.open(path).convert("RGB")).astype(int)
 
-    screen = Screen(PROJECTOR["width"], PROJECTOR["height"], PANEL_PX_PRESENT)
-    eye, target, sc, first = opening_camera(pid, screen)
-    preset = PRESETS[pid]
-    p1 = np.asarray(preset.points[0], float)
-    v1 = to_pixel(screen, eye, target, p1), to_pixel(
-        screen, eye, target, p1 + sc.vector * np.asarray(preset.velocities[0], float))
-    c = np.mean(np.asarray(preset.points, float), axis=0)
-    w = to_pixel(screen, eye, target, c), to_pixel(
-        screen, eye, target, c + sc.angular * np.asarray(first.omega, float))
+        with session.lock:
+            view, results = session.view, session.results
+            assert view.scales is not None and results is not None
+            a = results.analysis
+            assert a is not None and a.omega is not None
+            p1 = results.state.points()[0]
+            velocities = results.state.array("velocities")
+            assert velocities is not None
+            v1_end = p1 + view.scales.vector * velocities[0]
+            w_end = a.centroid + view.scales.angular * a.omega
+            drawn = [(s, e) for batch in (view.arrows, view.big_arrows)
+                     for s, e in zip(batch.ends()[::2], batch.ends()[1::2])]
+            segments = {"ṗ1": (p1, v1_end), "ω": (a.centroid, w_end)}
+            for name, (s0, e0) in segments.items():
+                assert any(np.allclose(s0, s, atol=1e-6) and np.allclose(e0, e, atol=1e-6)
+                           for s, e in drawn), (name, "not drawn", drawn)
+            ends = {name: (page_pixel(session, page, s0), page_pixel(session, page, e0))
+                    for name, (s0, e0) in segments.items()}
 
-    for name, (a, b), want, lo, hi in (("ṗ1", v1, blue, 0.15, 0.75),
-                                        ("ω", w, orange, 0.86, 0.97)):
-        pixels = shaft_pixels(image, a, b, lo, hi, want)
+    for name, want, lo, hi in (("ṗ1", blue, 0.15, 0.75), ("ω", orange, 0.86, 0.97)):
+        pixels = shaft_pixels(image, *ends[name], lo, hi, want)
         dist = np.linalg.norm(pixels - np.asarray(want, float), axis=1)
-        assert np.median(dist) <= 12.0, (name, want, pixels[np.argsort(dist)][::8], dist)
+        assert np.median(dist) <= 12.0, (name, want, ends[name], pixels[np.argsort(dist)][::8],
+                                         dist, str(path))
