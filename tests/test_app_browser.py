@@ -14,13 +14,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from kinematics import analyze
-from scenes.bodies import build_body
-from scenes.camera import FOV, Screen, camera_content, fit_angular, frame, view_direction
-from scenes.drawing import fit_scales, gizmo_scale
+from scenes.drawing import gizmo_scale
 from scenes.presets import load_presets
 from scenes.results_html import field_label, preset_heading, preset_option
-from scenes.state import state_from_preset
+from tests.conftest import VIEWPORT
+from tests.inprocess import Server, camera_settled, open_tab, page_pixel
+from tests.inprocess import server as server  # noqa: F401 - the module's fixture
 
 pytestmark = pytest.mark.browser
 
@@ -123,20 +122,6 @@ def type_into(page: Any, preset_id: str, kind: str, index: int, text: str) -> No
 
 def shot(page: Any, screenshot_dir: Any, name: str) -> None:
     page.screenshot(path=str(screenshot_dir / f"{name}.png"))
-
-
-def project(page: Any, eye: np.ndarray, target: np.ndarray, point: np.ndarray
-            ) -> tuple[float, float]:
-    """Screen pixel of a world point for the opening camera (scenes.camera.FOV, z up)."""
-    w, h = page.viewport_size["width"], page.viewport_size["height"]
-    f = target - eye
-    f = f / np.linalg.norm(f)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r = r / np.linalg.norm(r)
-    u = np.cross(r, f)
-    d = np.asarray(point, float) - eye
-    t = np.tan(FOV / 2)
-    return (w / 2 + (d @ r) / (d @ f) / t * (h / 2), h / 2 - (d @ u) / (d @ f) / t * (h / 2))
 
 
 # ----------------------------------------------------------------------------- tests
@@ -273,65 +258,52 @@ def test_two_tabs_keep_independent_state(open_page: Any) -> None:
     assert field(first, FIRST, "velocities", 1).input_value() == "0, 1, 1"
 
 
-def test_dragging_a_handle_changes_omega(open_page: Any, screenshot_dir: Any,
-                                         app_process: Any, capsys: Any) -> None:
+def test_dragging_a_handle_changes_omega(browser: Any, server: Server, screenshot_dir: Any,
+                                         capsys: Any) -> None:
     """A real mouse drag on the translation gizmo at the tip of ṗ1 (its z-axis arrow).
 
-    The handle's screen position is computed with the camera the app sets for the preset
-    (``scenes.camera.frame``) and its field of view.
+    The app runs in this process: the handle (the gizmo's z arrow, above ṗ1's tip where the
+    session put it) is projected with the camera the browser reported.
     """
     pid = "example-8.2.1c"
-    page = open_page()
-    select_preset(page, pid)
-    wait_verdict(page, "✔ Velocities compatible")
-    preset = PRESETS[pid]
-    state = state_from_preset(preset)
-    scales = fit_scales(state, build_body(preset.body))
-    first = analyze(preset.points, preset.velocities, preset.accelerations)
-    fit_angular(scales, first.omega, first.omega_dot)
-    assert first.screw_axis is not None
-    content = camera_content(scales, state, first.omega, first.omega_dot,
-                             (first.screw_axis.point, first.screw_axis.direction))
-    size = page.viewport_size
-    eye, target = frame(content, view_direction(state.points(), first.omega, first.omega_dot),
-                        Screen(size["width"], size["height"]))
-    tip = preset.points[0] + scales.vector * preset.velocities[0]
-    x, y = project(page, eye, target,
-                   tip + np.array([0.0, 0.0, 0.85 * gizmo_scale(scales.size, False)]))
-    time.sleep(1.0)  # let the camera settle
+    with open_tab(browser, server, VIEWPORT) as (page, session):
+        select_preset(page, pid)
+        wait_verdict(page, "✔ Velocities compatible")
+        camera_settled(session)
+        with session.lock:
+            view, state = session.view, session.state
+            assert view.scales is not None and state is not None
+            tip = view.gizmo_position("velocities", 0, state)
+            grip = tip + np.array([0.0, 0.0, 0.85 * gizmo_scale(view.scales.size, False)])
+        x, y = page_pixel(session, page, grip)
 
-    before = row_math(page, "ω, robust form")
-    mouse = page.mouse
-    mouse.move(x, y)
-    time.sleep(0.3)
-    mouse.down()
-    for k in range(1, 9):
-        mouse.move(x, y - 7 * k)
-        time.sleep(0.12)
-    # Still holding the button: the results must already have changed (live recompute).
-    page.wait_for_function(
-        "() => document.querySelector('.k8-results .verdict')?.innerText.startsWith('✖')",
-        timeout=10_000)
-    during = row_math(page, "ω, robust form")
-    shot(page, screenshot_dir, "drag-during")
-    mouse.up()
-    time.sleep(1.0)
-    assert during != before
-    value = field(page, pid, "velocities", 0).input_value()
-    components = [float(c.replace("−", "-")) for c in value.split(",")]
-    assert components[2] > 0.05, value  # ṗ1 = (1, 1, 0) got a positive z component
-    assert abs(components[0] - 1.0) < 1e-6 and abs(components[1] - 1.0) < 1e-6
-    assert verdict(page).startswith("✖ Velocities incompatible")
-    assert "ṗ1 and ṗ3 have different components along P1P3" in results_text(page)
-    shot(page, screenshot_dir, "drag-after")
-
-    # The server's own measure of the drag (K8_TIMING): printed when the tab closes.
-    page.context.close()
-    stderr_path = app_process[0].log_paths[1]
-    deadline = time.monotonic() + 10
-    while "drag updates" not in stderr_path.read_text() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    lines = [ln for ln in stderr_path.read_text().splitlines() if ln.startswith("timing:")]
-    assert lines, "no timing line from the app"
+        before = row_math(page, "ω, robust form")
+        mouse = page.mouse
+        mouse.move(x, y)
+        time.sleep(0.3)
+        mouse.down()
+        for k in range(1, 9):
+            mouse.move(x, y - 7 * k)
+            time.sleep(0.12)
+        # Still holding the button: the results must already have changed (live recompute).
+        page.wait_for_function(
+            "() => document.querySelector('.k8-results .verdict')?.innerText.startsWith('✖')",
+            timeout=10_000)
+        during = row_math(page, "ω, robust form")
+        shot(page, screenshot_dir, "drag-during")
+        mouse.up()
+        time.sleep(1.0)
+        assert during != before
+        value = field(page, pid, "velocities", 0).input_value()
+        components = [float(c.replace("−", "-")) for c in value.split(",")]
+        assert components[2] > 0.05, value  # ṗ1 = (1, 1, 0) got a positive z component
+        assert abs(components[0] - 1.0) < 1e-6 and abs(components[1] - 1.0) < 1e-6
+        assert verdict(page).startswith("✖ Velocities incompatible")
+        assert "ṗ1 and ṗ3 have different components along P1P3" in results_text(page)
+        shot(page, screenshot_dir, "drag-after")
+        # The server's own measure of the drag (what K8_TIMING prints when a tab closes).
+        samples = np.array(session.timing.samples) * 1e3
+    assert len(samples) >= 3, "the drag updates were not timed"
     with capsys.disabled():
-        print(f"\n[latency, real browser drag] {lines[-1]}")
+        print(f"\n[latency, real browser drag] {len(samples)} drag updates, median "
+              f"{np.median(samples):.1f} ms, p95 {np.percentile(samples, 95):.1f} ms")
