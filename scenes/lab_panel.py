@@ -15,6 +15,7 @@ HTML written elsewhere (:mod:`scenes.lab`).
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -116,6 +117,10 @@ class LabPanel:
         self._seen: dict[str, str] = {}
         """The session's text of each field when last shown: a field is written only when
         that changes (never to take back what a student typed and the session dropped)."""
+        self._typed: dict[str, deque[str]] = {}
+        """The student's latest edits of each field since the panel last wrote it: a frame
+        made from one of them is shown without writing it back (the browser shows a newer
+        edit, or that one: as :class:`scenes.panel.Panel` does for the data fields)."""
         # ---- the points
         self.points_folder = gui.add_folder("Points (add, remove)", expand_by_default=False,
                                             order=o_pts)
@@ -166,6 +171,7 @@ class LabPanel:
             if _from_user(event):
                 text = str(event.target.value)
                 self._field_text[name] = text  # the browser shows it
+                self._typed.setdefault(name, deque(maxlen=16)).append(text)
                 self.callbacks.motion_field(name, text)
 
         return callback
@@ -226,9 +232,11 @@ class LabPanel:
             if text == self._seen.get(name, ""):
                 continue  # the session's text is unchanged: the field keeps what was typed
             self._seen[name] = text
-            if not marked and text != self._field_text.get(name):
+            if not marked and text != self._field_text.get(name) and text not in (
+                    self._typed.get(name, ())):
                 set_value(handle, text)
                 self._field_text[name] = text
+                self._typed.pop(name, None)
         self.forward_status.show(status)
 
     def show_points(self, labels: Sequence[str], armed: bool, status: str) -> None:

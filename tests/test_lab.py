@@ -6,6 +6,7 @@ returns that ω; the same seed gives the same noise study; Solve mode has none o
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 
@@ -214,3 +215,42 @@ def test_solve_mode_has_none_of_it(server: viser.ViserServer) -> None:
                      panel.noise_status.html, panel.noise_words.html):
             assert html == "", html
         assert panel.plot is None and all(h.value == "" for h in panel.motion_fields.values())
+
+
+def test_a_frame_made_before_the_student_s_last_edit_does_not_take_it_back(
+        server: viser.ViserServer) -> None:
+    """The student types a valid ω, then bad text, before the session has shown the first:
+    the frame made from the valid ω, shown after the bad text arrived, and the frame that
+    refuses the bad text leave the field as the student left it (the bad text, marked ⚠).
+    A text that comes from elsewhere (a preset reset, a snap) is written."""
+    from types import SimpleNamespace
+
+    from scenes.lab_panel import LabCallbacks, LabPanel
+
+    server.gui.reset()
+    typed: list[tuple[str, str]] = []
+    noop = lambda *_: None  # noqa: E731
+    panel = LabPanel(server.gui, LabCallbacks(
+        forward=noop, motion_kind=noop, motion_field=lambda n, t: typed.append((n, t)),
+        add_point=noop, arm_click=noop, remove_point=noop, noise=noop, seed=noop))
+    field = panel.motion_fields["omega"]
+    panel.show_forward(True, "twist", {"omega": "0, 0, 1"}, {}, "")
+    assert field.value == "0, 0, 1"
+
+    def student(text: str) -> None:
+        field._impl.value = text
+        for cb in field._impl.update_cb:
+            out = cb(SimpleNamespace(client=object(), client_id=1, target=field))
+            if out is not None:
+                with contextlib.suppress(StopIteration):
+                    out.send(None)
+
+    student("0, 0, 2")
+    student("0, 0, 2*")
+    assert typed == [("omega", "0, 0, 2"), ("omega", "0, 0, 2*")]
+    panel.show_forward(True, "twist", {"omega": "0, 0, 2"}, {}, "")  # made before "2*"
+    assert field.value == "0, 0, 2*"
+    panel.show_forward(True, "twist", {"omega": "0, 0, 2"}, {"omega": "not a vector"}, "")
+    assert field.value == "0, 0, 2*" and field.label.endswith("⚠")
+    panel.show_forward(True, "twist", {"omega": "1, 0, 0"}, {}, "")  # e.g. a reset
+    assert field.value == "1, 0, 0" and not field.label.endswith("⚠")
