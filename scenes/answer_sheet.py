@@ -10,7 +10,9 @@ An answer sheet is one JSON object (what the app's "Download my answers" saves):
 vector as ``"x, y, z"``; a number; ``"yes"``/``"no"``; an option label (``"c"``); a point, or a
 segment as two points separated by ``;``; a line as ``"point; direction"`` (or a list of two
 strings, or ``{"point": …, "direction": …}``); any text for an explanation. A part left out
-(or ``null``, or blank) is unanswered. ``student`` is optional. Answers go through the
+(or ``null``, or blank) is unanswered. ``student`` is optional; so is ``revealed``, the list of
+parts whose answer the app showed before the student answered them correctly (the app writes
+it; such a part scores nothing). Answers go through the
 project's whitelisted parser (:mod:`kinematics.grading`), never evaluated.
 
 :func:`grade_answers` grades a mapping of answers (the app calls it for "Download my
@@ -42,7 +44,7 @@ MAX_FILE_BYTES = 1_000_000
 """Largest answer file read."""
 MAX_TEXT_LENGTH = 10_000
 """Longest free-text answer (an explanation); graded answers are bounded by the parser."""
-SHEET_KEYS = ("preset", "answers", "student")
+SHEET_KEYS = ("preset", "answers", "student", "revealed")
 
 Answer = str | tuple[str, ...]
 
@@ -61,12 +63,15 @@ class Sheet:
     answers: Mapping[str, Answer]
     student: str | None = None
     source: str = ""
+    revealed: tuple[str, ...] = ()
+    """The parts whose answer the app showed before the student answered them correctly."""
 
 
 @dataclass(frozen=True)
 class PartResult:
-    """``verdict`` is ``correct``, ``wrong``, ``unanswered`` or ``ungraded``; ``feedback`` the
-    sentence the app shows (never the expected value); ``code`` the grader's feedback code."""
+    """``verdict`` is ``correct``, ``wrong``, ``unanswered``, ``ungraded`` or ``revealed`` (the
+    app showed the answer before the student gave it: not counted); ``feedback`` the sentence
+    the app shows (never the expected value); ``code`` the grader's feedback code."""
 
     label: str
     verdict: str
@@ -111,6 +116,8 @@ def _describe(value: Any) -> str:
         return f"a list of {len(value)}"
     if isinstance(value, dict):
         return "an object"
+    if isinstance(value, str):
+        return "a string"
     return type(value).__name__
 
 
@@ -152,8 +159,8 @@ def sheet_from_data(data: Any, source: str) -> Sheet:
         raise SheetError("expected a JSON object with keys 'preset' and 'answers'", source)
     unknown = sorted(set(data) - set(SHEET_KEYS))
     if unknown:
-        raise SheetError(f"unknown key {unknown[0]!r} (expected preset, answers, student)",
-                         source)
+        raise SheetError(f"unknown key {unknown[0]!r} (expected preset, answers, student, "
+                         "revealed)", source)
     if "preset" not in data:
         raise SheetError("missing", source, "preset")
     if not isinstance(data["preset"], str) or not data["preset"].strip():
@@ -173,7 +180,11 @@ def sheet_from_data(data: Any, source: str) -> Sheet:
     student = data.get("student")
     if student is not None and not isinstance(student, str):
         raise SheetError(f"expected a name, got {_describe(student)}", source, "student")
-    return Sheet(data["preset"], answers, student, source)
+    revealed = data.get("revealed", [])
+    if not isinstance(revealed, list) or not all(isinstance(x, str) for x in revealed):
+        raise SheetError(f"expected a list of part labels, got {_describe(revealed)}", source,
+                         "revealed")
+    return Sheet(data["preset"], answers, student, source, tuple(revealed))
 
 
 def read_sheet(path: str | Path) -> Sheet:
@@ -205,10 +216,14 @@ def read_sheet(path: str | Path) -> Sheet:
 
 
 def answers_document(preset_id: str, answers: Mapping[str, str | Sequence[str]],
-                     student: str | None = None) -> dict[str, Any]:
+                     student: str | None = None, revealed: Sequence[str] = ()
+                     ) -> dict[str, Any]:
     """The answer sheet of these answers (what "Download my answers" saves; ``check`` reads
-    it back). Blank answers are left out."""
+    it back). Blank answers are left out; ``revealed`` lists the parts whose answer was shown
+    before they were answered (kept only when there are some)."""
     out: dict[str, Any] = {"preset": preset_id, "answers": {}}
+    if revealed:
+        out["revealed"] = list(revealed)
     for label, answer in answers.items():
         if isinstance(answer, str):
             if answer.strip():
@@ -241,9 +256,11 @@ def _result(part: Part, answer: Answer | None, preset: Preset, earned: set[str],
 
 
 def grade_answers(preset: Preset, answers: Mapping[str, str | Sequence[str]],
-                  source: str = "", student: str | None = None) -> Report:
+                  source: str = "", student: str | None = None,
+                  revealed: Sequence[str] = ()) -> Report:
     """Grade a mapping of part label → answer against ``preset``, part by part in the preset's
-    order (:class:`SheetError` on an unknown label or an answer that does not parse).
+    order (:class:`SheetError` on an unknown label or an answer that does not parse). A
+    graded part in ``revealed`` (its answer was shown first) scores nothing.
 
     The feedback may name another part's answer only if the student answered that part
     correctly (see :mod:`scenes.exercise`)."""
@@ -252,6 +269,10 @@ def grade_answers(preset: Preset, answers: Mapping[str, str | Sequence[str]],
         if label not in labels:
             raise SheetError(f"no part {label!r} in {preset.id} (its parts: "
                              f"{', '.join(labels)})", source, f"answers.{label}")
+    for label in revealed:
+        if label not in labels:
+            raise SheetError(f"no part {label!r} in {preset.id} (its parts: "
+                             f"{', '.join(labels)})", source, "revealed")
     normalized: dict[str, Answer] = {}
     for label, answer in answers.items():
         value = _answer(answer if isinstance(answer, str) else list(answer), source,
@@ -259,9 +280,13 @@ def grade_answers(preset: Preset, answers: Mapping[str, str | Sequence[str]],
         if value is not None:
             normalized[label] = value
     first = [_result(p, normalized.get(p.label), preset, set(), source) for p in preset.parts]
-    earned = {r.label for r in first if r.verdict == "correct"}
-    results = tuple(_result(p, normalized.get(p.label), preset, earned, source)
-                    for p in preset.parts)
+    earned = {r.label for r in first if r.verdict == "correct"} | set(revealed)
+    results = tuple(
+        PartResult(p.label, "revealed", "The answer was shown before it was given: not "
+                   "counted.", None, p.label in normalized)
+        if p.graded and p.label in revealed
+        else _result(p, normalized.get(p.label), preset, earned, source)
+        for p in preset.parts)
     graded = [r for r in results if r.verdict != "ungraded"]
     return Report(preset.id, results, sum(r.verdict == "correct" for r in graded), len(graded),
                   source, student)
@@ -272,13 +297,14 @@ def grade_sheet(sheet: Sheet, presets: Mapping[str, Preset]) -> Report:
     if sheet.preset_id not in presets:
         raise SheetError(f"unknown preset {sheet.preset_id!r} (`python -m kinematics presets` "
                          "lists them)", sheet.source, "preset")
-    return grade_answers(presets[sheet.preset_id], sheet.answers, sheet.source, sheet.student)
+    return grade_answers(presets[sheet.preset_id], sheet.answers, sheet.source, sheet.student,
+                         sheet.revealed)
 
 
 # ----------------------------------------------------------------------------- output
 
 _WORDS = {"correct": "correct", "wrong": "wrong", "unanswered": "unanswered",
-          "ungraded": "not graded"}
+          "ungraded": "not graded", "revealed": "revealed (not counted)"}
 
 
 def report_lines(report: Report, title: str = "") -> list[str]:

@@ -71,13 +71,16 @@ class Attempt:
 
     def reveal(self, label: str) -> None:
         self.preset.part(label)
-        self.progress[label].revealed = True
+        pp = self.progress[label]
+        pp.revealed = True
+        pp.shown_first = pp.shown_first or not pp.correct
 
     def to_explore(self) -> None:
         """Explore: every part counts as revealed."""
         self.explore = True
         for pp in self.progress.values():
             pp.revealed = True
+            pp.shown_first = pp.shown_first or not pp.correct
 
     # ---- what it allows ------------------------------------------------------------------
 
@@ -118,5 +121,10 @@ class Attempt:
         """The last answer of every part (for "Download my answers")."""
         return {label: pp.response for label, pp in self.progress.items() if pp.response}
 
+    def shown_first(self) -> list[str]:
+        """The graded parts whose answer was shown before they were answered correctly."""
+        return [p.label for p in self.preset.parts
+                if p.graded and self.progress[p.label].shown_first]
+
     def document(self) -> dict[str, Any]:
-        return answers_document(self.preset.id, self.answers())
+        return answers_document(self.preset.id, self.answers(), revealed=self.shown_first())

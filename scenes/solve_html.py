@@ -55,6 +55,9 @@ class PartProgress:
     """The last answer could not be read (a specific message); the last grade stays."""
     correct: bool = False
     revealed: bool = False
+    shown_first: bool = False
+    """The answer was revealed (or Explore chosen) before the part was answered correctly: a
+    right answer after that is not counted ("Download my answers" says so)."""
 
 
 def hint_of(part: Part) -> str:
@@ -77,6 +80,10 @@ def feedback_html(part: Part, pp: PartProgress) -> str:
             out.append('<div class="verdict info" role="status"><span class="icon" '
                        'aria-hidden="true">✎</span> <b>Noted (not graded)</b> — compare '
                        "with the model explanation.</div>")
+        elif g.correct and pp.shown_first:
+            out.append('<div class="verdict ok" role="status"><span class="icon" '
+                       'aria-hidden="true">✔</span> <b>Correct</b> — after the answer was '
+                       "shown, so it is not counted in the score.</div>")
         elif g.correct:
             out.append('<div class="verdict ok" role="status"><span class="icon" '
                        'aria-hidden="true">✔</span> <b>Correct.</b></div>')

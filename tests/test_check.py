@@ -64,6 +64,31 @@ def test_json_shape_verdicts_and_the_apps_feedback(tmp_path: Path) -> None:
     assert all(set(p) == {"label", "verdict", "feedback"} for p in data["parts"])
 
 
+def test_a_part_revealed_before_it_was_answered_scores_nothing(tmp_path: Path) -> None:
+    """The app's "Download my answers" after Reveal (c), then the right (c): the file says
+    (c) was revealed; ``check`` reports it so and does not count it."""
+    from scenes.solve import Attempt
+
+    attempt = Attempt(PRESETS["exercise-8.1"])
+    assert attempt.check("a", "1, 0, 0").correct
+    attempt.reveal("a")  # already answered: still counts
+    attempt.reveal("c")
+    assert attempt.check("c", RIGHT_8_1["c"]).correct
+    doc = attempt.document()
+    assert doc["revealed"] == ["c"] and doc["answers"]["c"] == RIGHT_8_1["c"]
+    out = run(sheet(tmp_path, doc))
+    assert out.returncode == 1, out.stderr
+    lines = out.stdout.splitlines()
+    assert "(a) correct" in lines and "(c) revealed (not counted)" in lines
+    assert lines[-1] == "score 1/5"
+    data = strict_json(run(sheet(tmp_path, doc), "--json").stdout)
+    assert isinstance(data, dict)
+    assert {p["label"]: p["verdict"] for p in data["parts"]}["c"] == "revealed"
+    # Explore shows every answer: the parts not answered right by then are revealed.
+    attempt.to_explore()
+    assert attempt.document()["revealed"] == ["c", "d", "e", "f"]
+
+
 def test_all_correct_exits_0(tmp_path: Path) -> None:
     out = run(sheet(tmp_path, {"preset": "exercise-8.1", "answers": RIGHT_8_1}), "--json")
     assert out.returncode == 0, (out.stdout, out.stderr)
@@ -139,6 +164,10 @@ HOSTILE = "__import__('os').system('echo hacked')"
      "answers.json: expected a finite number, got NaN"),
     ({"preset": "exercise-8.11", "answers": {"c": {"point": "0, 0, 0"}}},
      "answers.json: answers.c: expected a line as"),
+    ({"preset": "exercise-8.1", "answers": {}, "revealed": "c"},
+     "answers.json: revealed: expected a list of part labels, got a string"),
+    ({"preset": "exercise-8.1", "answers": {}, "revealed": ["z"]},
+     "answers.json: revealed: no part 'z' in exercise-8.1"),
 ])
 def test_bad_files_exit_2_with_one_error_line(tmp_path: Path, content: object,
                                               expected: str) -> None:
