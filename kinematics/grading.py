@@ -293,7 +293,9 @@ def grade_yes_no(key: YesNoKey, response: Response) -> Grade:
         if value == reply:
             return _wrong(Feedback.ALTERNATIVE, f"That holds for {name}, not for {key.subject}.",
                           alternative=name)
-    return _wrong(Feedback.WRONG_CHOICE, "Not right." + (f" {key.hint}" if key.hint else ""))
+    # The panel prefixes "Not right yet:"; the hint is the message, or the reply refused.
+    said = "yes" if reply else "no"
+    return _wrong(Feedback.WRONG_CHOICE, key.hint or f"The answer is not “{said}”.")
 
 
 def _option_of(text: str, options: Sequence[str]) -> str | None:

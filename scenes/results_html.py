@@ -144,9 +144,17 @@ def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
     return _math(f'<mrow><mo>[</mo><mtable>{body}</mtable><mo>]</mo></mrow>', plain)
 
 
+LONG_EXACT = 32
+"""An exact form whose plain text is longer than this many characters is set smaller in a box
+of its own that scrolls sideways (the panel's value column holds about 30 characters)."""
+
+
 def exact_math(value: ExactValue) -> str:
     """An exact quantity as the worker laid it out, with its plain text as aria-label."""
-    return _math(value.mathml, value.text)
+    math = _math(value.mathml, value.text)
+    if len(value.text) > LONG_EXACT:
+        return f'<span class="long-exact">{math}</span>'
+    return math
 
 
 def number(x: float, scale: float = 0.0) -> str:
@@ -585,6 +593,20 @@ def about_html(preset: Preset, solutions: bool = True, questions: bool = True) -
             + f"{unit_note}{recon}</div>")
 
 
+EXCERPT = 60
+"""At most this many characters of a refused entry are quoted in its message (around the
+character at fault): a 5 000-character paste is not echoed whole at every update."""
+
+
+def _excerpt(length: int, pos: int) -> tuple[int, int]:
+    """The [start, end) of at most :data:`EXCERPT` characters of a text of ``length``
+    around ``pos``."""
+    if length <= EXCERPT:
+        return 0, length
+    start = min(max(0, pos - EXCERPT // 2), length - EXCERPT)
+    return start, start + EXCERPT
+
+
 def errors_html(errors: Mapping[FieldKey, ExpressionError], labels: Sequence[str]) -> str:
     """One line per bad entry: which field, what is wrong, pointing at the character.
 
@@ -597,12 +619,15 @@ def errors_html(errors: Mapping[FieldKey, ExpressionError], labels: Sequence[str
         text = err.text
         if err.position is not None and 0 <= err.position <= len(text):
             pos = err.position
+            start, end = _excerpt(len(text), pos)
             bad = esc(text[pos]) if pos < len(text) else "&nbsp;"
-            shown = (esc(text[:pos]) + f'<mark class="bad-char">{bad}</mark>'
-                     + esc(text[pos + 1:]))
+            shown = ("…" * (start > 0) + esc(text[start:pos])
+                     + f'<mark class="bad-char">{bad}</mark>' + esc(text[pos + 1:end])
+                     + "…" * (end < len(text)))
             where = f" at character {pos + 1}"
         else:
-            shown = esc(text)
+            start, end = _excerpt(len(text), 0)
+            shown = esc(text[:end]) + "…" * (end < len(text))
             where = ""
         lines.append(f'<div class="field-error" role="alert">⚠ <b>{esc(name)}</b>: '
                      f'{esc(err.reason)}{where}: <code>{shown}</code> — the last good value '

@@ -127,9 +127,14 @@ def row_vector(exprs: Sequence[Any]) -> str:
     return math_element(f"<mrow><mo>(</mo>{inner}<mo>)</mo></mrow>", plain)
 
 
+def _integer(expr: Any) -> bool:
+    """An exact form that is a whole number (its decimals would only repeat it)."""
+    return bool(getattr(expr, "is_Integer", False))
+
+
 def _vector_math(exact: Any, value: Any) -> str:
     shown = row_vector(exact) if exact is not None else float_vector(value)
-    if exact is not None:
+    if exact is not None and not all(_integer(x) for x in exact):
         shown += " ≈ " + float_vector(value)
     return shown
 
@@ -148,8 +153,9 @@ def answer_html(part: Part, exact: bool = True) -> str:
         math = _vector_math(part.expected_exact if exact else None, part.expected_value)
     elif part.input_kind == "number":
         if exact and part.expected_exact is not None:
-            math = (exact_scalar(part.expected_exact) + " ≈ "
-                    + number(float(part.expected_value)))
+            math = exact_scalar(part.expected_exact)
+            if not _integer(part.expected_exact):
+                math += " ≈ " + number(float(part.expected_value))
         else:
             math = number(float(part.expected_value))
     elif part.answer == "min_speed_set":
@@ -161,7 +167,9 @@ def answer_html(part: Part, exact: bool = True) -> str:
         ev, ex = part.expected_value, (part.expected_exact if exact else None) or {}
         math = (f"through {_vector_math(ex.get('point'), ev['point'])}, along "
                 f"{_vector_math(ex.get('direction'), ev['direction'])}")
-    return (f'<div class="k8-answer"><b>Answer:</b> {math} <span class="typed">(typed: '
+    if part.input_kind == "yes_no" or part.answer == "choice":
+        return f'<div class="k8-answer"><b>Answer:</b> {math}</div>'  # typed as shown
+    return (f'<div class="k8-answer"><b>Answer:</b> {math} <span class="typed">(type it as '
             f"<code>{esc(text)}</code>)</span></div>")
 
 

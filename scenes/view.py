@@ -1048,7 +1048,7 @@ class View:
             self.axis_point_label.show(
                 text="P₀′", position=vec3(w.line_point + np.array([0.02, 0, -0.02]) * L))
             self._labelled_arrow(self.arrows, self.axis_velocity_label, q, w.min_moment,
-                                 sc.vector, GREEN, text="n_min (least moment)")
+                                 sc.vector, GREEN, text="least moment")
             if self.axis_velocity_label in self._tips:
                 self.axis_velocity_label.set(position=vec3(
                     self._tips[self.axis_velocity_label] + np.array([0.02, 0, 0]) * L))

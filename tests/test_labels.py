@@ -235,7 +235,7 @@ def test_every_preset_lays_its_labels_out_apart_and_on_screen() -> None:
                 drawn = {v.vector_labels[i].text for i in range(s.state.n)
                          if np.linalg.norm(v.scales.vector * vecs[i]) >= 1e-4 * v.scales.size}
                 names = {t for t in texts if re.fullmatch(re.escape(symbol) + r"(\d+|\(.*\))", t)}
-                assert drawn == names, (pid, texts)  # not "n_min (least moment)": no arrow name
+                assert drawn == names, (pid, texts)  # not "least moment": no arrow name
                 preset = PRESETS[pid]
                 for mark, _ in preset.marks:
                     assert mark in texts, (pid, mark, texts)

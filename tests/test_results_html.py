@@ -6,6 +6,8 @@ escaping of every text that comes from a preset file or from the user.
 from __future__ import annotations
 
 import json
+import re
+from html import unescape
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -16,6 +18,7 @@ from kinematics.errors import ExpressionError
 from scenes.exact_worker import compute_forms
 from scenes.presets import load_presets
 from scenes.results_html import (
+    LONG_EXACT,
     Units,
     about_html,
     errors_html,
@@ -131,6 +134,10 @@ def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(
     html = results_html(compute(state, None), Units(PRESETS[preset_id]), forms_of(state))
     for before, now in RENAMED_SINCE_SNAPSHOT:
         expected = expected.replace(before, now)
+    # Since the snapshot: a long exact form is set in a box of its own (scrolls sideways).
+    boxed = re.findall(r'<span class="long-exact"><math aria-label="([^"]*)">', html)
+    assert all(len(unescape(label)) > LONG_EXACT for label in boxed)
+    html = re.sub(r'<span class="long-exact">(<math .*?</math>)</span>', r"\1", html)
     assert html == expected
 
 
@@ -184,6 +191,27 @@ def test_user_text_is_escaped_in_errors() -> None:
     assert "<script>" not in html and "&lt;script&gt;" in html and "<b>P1" not in html
 
 
+def test_a_long_refused_entry_is_quoted_around_its_fault_not_whole() -> None:
+    """A 5 000-character paste: the message quotes 60 characters around the character at
+    fault (marked), with ellipses, and says which character it is."""
+    from scenes.results_html import EXCERPT
+
+    state = State("x", ["P1"], {"velocities": [VectorEntry("", np.zeros(3), None)]})
+    text = "1" * 3000 + "x" + "2" * 1999
+    html = errors_html({("velocities", 0): ExpressionError("unknown", text, 3000)},
+                       state.labels)
+    quoted = html.split("<code>")[1].split("</code>")[0]
+    assert quoted.startswith("…") and quoted.endswith("…")
+    assert '<mark class="bad-char">x</mark>' in quoted and "at character 3001" in html
+    assert quoted.count("1") + quoted.count("2") == EXCERPT - 1
+    whole = errors_html({("velocities", 0): ExpressionError("too long", text, None)},
+                        state.labels)
+    assert "1" * EXCERPT + "…" in whole and "1" * (EXCERPT + 1) not in whole
+    short = errors_html({("velocities", 0): ExpressionError("unknown", "1, x, 2", 3)},
+                        state.labels)
+    assert '<code>1, <mark class="bad-char">x</mark>, 2</code>' in short
+
+
 def test_results_escape_labels() -> None:
     state = State("x", ["<i>A</i>", "B", "C"], {
         "points": [VectorEntry("", np.array(p, float), None)
@@ -229,3 +257,17 @@ def test_exact_vectors_are_rows_as_the_decimals_are() -> None:
             '</mn></mrow></mfrac><mo>⁢</mo><mrow><mo>(</mo><mrow><mo>−</mo><mn>1</mn></mrow>'
             '<mo>,</mo><msqrt><mn>2</mn></msqrt><mo>,</mo><mn>0</mn><mo>)</mo></mrow></mrow>'
             '</math>') in omega, omega
+
+
+def test_a_long_exact_form_gets_a_box_of_its_own_a_short_one_does_not() -> None:
+    """A long exact form (Example 8.3.1's P₀′ after ṗ1 = (0, 0, √2/3)) is set smaller in a
+    box that scrolls sideways, so that it neither runs off the panel nor squeezes the names'
+    column; a short one stays inline."""
+    from scenes.results_html import exact_math
+    from scenes.state import ExactValue
+
+    long = ExactValue("<mn>1</mn>", "(1600675376 + 732093948√2 − 36472644√3)/705754194036",
+                      (0.0022,))
+    short = ExactValue("<mn>1</mn>", "(1, −1, 1)", (1.0, -1.0, 1.0))
+    assert exact_math(long).startswith('<span class="long-exact"><math')
+    assert exact_math(short).startswith("<math")

@@ -96,6 +96,25 @@ def test_answer_and_solution_html() -> None:
         PRESETS["exercise-8.2"].part("a"))
 
 
+def test_an_answer_says_how_to_type_it_and_whole_numbers_have_no_decimals_beside() -> None:
+    a = answer_html(EX.part("a"))  # ṗ2 = (1, 0, 0)
+    assert "(type it as <code>1, 0, 0</code>)" in a and "typed:" not in a
+    assert "≈" not in a
+    assert "≈" in answer_html(EX.part("d"))  # (−2√2/3, 0, −2√3/3) ≈ (−0.9428, 0, −1.155)
+    yes_no = answer_html(PRESETS["exercise-8.2"].part("a"))
+    assert "<code>" not in yes_no  # "Answer: no" is typed as it reads
+
+
+def test_a_wrong_yes_or_no_says_not_right_once() -> None:
+    ex = PRESETS["exercise-8.2"]
+    a = Attempt(ex)
+    part = ex.part("a")
+    right = "yes" if part.expected_reply else "no"
+    a.check("a", "no" if right == "yes" else "yes")
+    html = feedback_html(part, a.progress["a"])
+    assert html.count("Not right") == 1 and "Not right yet:" in html, html
+
+
 def test_given_html_lists_the_asked_data_as_asked() -> None:
     html = given_html(EX, EX.given, given_rows(EX))
     assert html.count("asked for") == 2
@@ -117,3 +136,16 @@ def test_download_document_is_what_check_grades() -> None:
     report = grade_answers(EX, sheet.answers)
     verdicts = {r.label: r.verdict for r in report.parts}
     assert verdicts["a"] == "correct" and verdicts["d"] == "wrong"
+
+
+def test_a_right_answer_after_reveal_says_it_is_not_counted() -> None:
+    a = Attempt(EX)
+    a.reveal("c")
+    assert a.check("c", "1, 2*sqrt(3)/3, 0").correct
+    html = feedback_html(EX.part("c"), a.progress["c"])
+    assert "✔" in html and "not counted" in html
+    b = Attempt(EX)
+    assert b.check("c", "1, 2*sqrt(3)/3, 0").correct
+    b.reveal("c")  # answered first: it counts
+    assert "not counted" not in feedback_html(EX.part("c"), b.progress["c"])
+    assert b.document().get("revealed") is None
