@@ -47,6 +47,21 @@ class Screen:
         return 0.5 * self.width - self.panel - PANEL_GAP_PX
 
 
+HIDPI_CANVAS_PX = 2600.0
+"""viser reports the canvas's size in device pixels, not in the page's CSS pixels in which the
+panel and the labels are sized (a label's em is 12 CSS px). A canvas wider than this is taken
+to be a screen of device pixel ratio 2 (a retina laptop's browser is about 2 900 device px
+wide); a monitor that many CSS px wide (4K and up at 100 %) is then laid out as if half as
+wide, which only leaves the labels and the panel more room."""
+
+
+def css_size(width: float, height: float) -> tuple[float, float]:
+    """The page's size in CSS px estimated from the canvas's ``width`` × ``height`` in device
+    px as viser reports them (:data:`HIDPI_CANVAS_PX`)."""
+    ratio = 2.0 if width > HIDPI_CANVAS_PX else 1.0
+    return width / ratio, height / ratio
+
+
 def candidate_views() -> np.ndarray:
     """Unit directions (target → eye) looked at: elevations 15°–60°, every 15° of azimuth."""
     views = []

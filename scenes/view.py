@@ -33,6 +33,7 @@ from scenes.camera import (
     PANEL_PX_PRESENT,
     Screen,
     camera_content,
+    css_size,
     fit_angular,
     frame,
     view_direction,
@@ -519,13 +520,14 @@ class View:
         self._set_camera(sc, content, view_direction(state.points(), omega, omega_dot))
 
     def screen(self) -> Screen:
-        """The browser's viewport as the client last reported it (the labels and the
-        opening camera are fitted to it)."""
+        """The browser's viewport as the client last reported it, in CSS px
+        (:func:`scenes.camera.css_size`): the labels and the opening camera are fitted to
+        it."""
         width, height = 1280.0, 860.0
         try:
             cam = self.client.camera
             if cam.image_width > 0 and cam.image_height > 0:
-                width, height = float(cam.image_width), float(cam.image_height)
+                width, height = css_size(float(cam.image_width), float(cam.image_height))
         except (AssertionError, AttributeError, ValueError, TypeError):
             pass
         return Screen(width, height, PANEL_PX_PRESENT if self.present else PANEL_PX)
@@ -870,7 +872,7 @@ class View:
             return 0
         if not (width > 0 and height > 0 and fov > 0):
             return 0
-        screen = Screen(float(width), float(height),
+        screen = Screen(*css_size(float(width), float(height)),
                         PANEL_PX_PRESENT if self.present else PANEL_PX)
         viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
         try:

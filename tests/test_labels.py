@@ -596,3 +596,30 @@ def test_a_label_named_at_another_of_its_spots_is_carried_by_that_spot() -> None
     assert carried.boxes[0] == pytest.approx((b0[0] + 6, b0[1] - 4, b0[2] + 6, b0[3] - 4))
     back = [Label(at(0, 100), size, also=(at(-44, 96),), marker=False)]
     assert carry_layout(layout, before, back, CAMERA, VIEWPORT) is None
+
+
+def test_a_retina_canvas_is_laid_out_in_css_pixels() -> None:
+    """viser reports the canvas in device pixels; labels and the panel are sized in CSS px.
+    A canvas of 2940 × 1912 device px (a retina laptop's browser) is laid out as the
+    1470 × 956 CSS px it shows; a 1920 × 1080 canvas as itself."""
+    from scenes.camera import css_size
+    from scenes.view import Viewport
+    from tests.test_session import make_session
+
+    assert css_size(2940, 1912) == (1470, 956) and css_size(1920, 1080) == (1920, 1080)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "exercise-8.13") as s:
+            v = s.view
+            assert v.projection is not None
+            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
+            fov = 2 * np.arctan(v.projection.tan_half_fov)
+            with s.lock:
+                assert v.follow_camera(eye, wxyz, fov, 2940, 1912) > 0
+                assert v.viewport == Viewport(1470.0, 956.0,
+                                              right_limit=v.viewport.right_limit)
+                assert v.projection.half_height_px == 478.0
+            s.client.camera.image_width, s.client.camera.image_height = 2940, 1912
+            assert v.screen().width == 1470.0 and v.screen().height == 956.0
+    finally:
+        server.stop()
