@@ -126,13 +126,14 @@ def page_pixel(session: Session, page: Any, point: Any) -> tuple[float, float]:
 
 
 @contextlib.contextmanager
-def open_tab(browser: Any, server: Server, viewport: dict[str, int]
+def open_tab(browser: Any, server: Server, viewport: dict[str, int], **options: Any
              ) -> Iterator[tuple[Any, Session]]:
-    """A new browser tab on ``server`` at ``viewport`` (CSS px), its results shown, and the
+    """A new browser tab on ``server`` at ``viewport`` (CSS px; ``options``: more of
+    playwright's context options, e.g. ``device_scale_factor``), its results shown, and the
     session that serves it; the tab is closed on exit."""
     from tests.conftest import dismiss_webgl_notice
 
-    context = browser.new_context(viewport=viewport)
+    context = browser.new_context(viewport=viewport, **options)
     try:
         page = context.new_page()
         page.set_default_timeout(30_000)

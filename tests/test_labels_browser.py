@@ -152,3 +152,20 @@ def test_the_reported_camera_is_the_opening_camera(browser: Any, server: Server)
                      (reported.right, opening.right), (reported.up, opening.up)):
             assert np.allclose(a, b, atol=1e-4 * (1 + np.abs(b).max())), (a, b)
         assert reported.tan_half_fov == pytest.approx(opening.tan_half_fov)
+
+
+def test_labels_apart_on_a_retina_screen(browser: Any, server: Server,
+                                         screenshot_dir: Any) -> None:
+    """A retina laptop's browser (1470 × 860 CSS px at device pixel ratio 2: viser reports
+    a 2940 × 1720 canvas): the labels are laid out in the CSS px the page shows, apart, on
+    screen and left of the panel (laid out in device px, P1 sat on O)."""
+    server.present = False
+    with open_tab(browser, server, {"width": 1470, "height": 860},
+                  device_scale_factor=2) as (page, session):
+        for pid in ("example-8.3.1", "exercise-8.1", "example-8.2.1c"):
+            load(session, pid)
+            camera_settled(session, timeout=60.0)
+            assert session.client.camera.image_width > 2600  # device px
+            assert session.view.viewport.width == 1470.0
+            page.screenshot(path=str(screenshot_dir / f"labels-retina-{pid}.png"))
+            assert check_labels(session, page, f"retina {pid}") >= 5
