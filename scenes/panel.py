@@ -26,6 +26,7 @@ from scenes.exercise_panel import ExerciseCallbacks, ExercisePanel
 from scenes.results_html import (
     BLOCK_KEYS,
     FIELD_SYMBOLS,
+    FOLDED_BLOCKS,
     LEGEND_HTML,
     Units,
     about_html,
@@ -181,6 +182,8 @@ class Panel:
         self.results = gui.add_folder(None)
         self._blocks: dict[str, viser.GuiHtmlHandle] = {}
         self._block_html: dict[str, str] = {}
+        self._block_folders: dict[str, Any] = {}
+        """The folders of :data:`scenes.results_html.FOLDED_BLOCKS` (hidden while empty)."""
         # The exercise's parts after the results (Solve mode shows no results: they follow the
         # given data; in Explore the results stay above the fold at 1280×720).
         self.exercise_folder = gui.add_folder("Exercise")
@@ -516,17 +519,31 @@ class Panel:
         for key in self._blocks.keys() - wanted.keys():
             if self._block_html[key]:
                 self._blocks[key].content = self._block_html[key] = ""
+                if key in self._block_folders:
+                    self._block_folders[key].visible = False
         for key, html in wanted.items():
             handle = self._blocks.get(key)
             if handle is None:
                 order = BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
                 with self.results:
-                    self._blocks[key] = self.gui.add_html(html, order=float(order))
+                    if key in FOLDED_BLOCKS:
+                        folder = self.gui.add_folder(FOLDED_BLOCKS[key], order=float(order),
+                                                     expand_by_default=False)
+                        self._block_folders[key] = folder
+                        with folder:
+                            self._blocks[key] = self.gui.add_html(html)
+                    else:
+                        self._blocks[key] = self.gui.add_html(html, order=float(order))
             elif html != self._block_html[key]:
                 fastprops.set_content(handle, html)
+                if key in self._block_folders and not self._block_html[key]:
+                    self._block_folders[key].visible = True
             self._block_html[key] = html
 
     def results_html(self) -> str:
         """The results as shown: every non-empty block, in order (for tests)."""
-        return "".join(self._block_html[key] for key in sorted(
-            self._block_html, key=lambda k: self._blocks[k].order) if self._block_html[key])
+        def order(key: str) -> int:
+            return BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
+
+        return "".join(self._block_html[key] for key in sorted(self._block_html, key=order)
+                       if self._block_html[key])

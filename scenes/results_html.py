@@ -298,8 +298,10 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
     mag = Magnitudes(state)
     out: list[Block] = [("velocity", compatibility_html(a.velocity, "Velocities", "PᵀṖ + ṖᵀP"))]
     # The flags below say in words what the analysis warns about; those warnings are not
-    # repeated under "Notes".
-    flagged: set[NoteCode] = set()
+    # repeated under "Notes". The velocities' verdict gives their residual and tolerance, and
+    # the headings' badge says ω is the best rigid fit: the note saying both is not repeated
+    # either (its residual changed at every drag step, and the whole list was sent again).
+    flagged: set[NoteCode] = {NoteCode.VELOCITY_INCOMPATIBLE}
 
     def warning_about(*codes: NoteCode) -> str | None:
         note = a.note(*codes)
@@ -391,8 +393,7 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
                                                 "QᵀQ̇ + Q̇ᵀQ")))
     out.append(("notes", _notes_html([w for w in a.warnings if w.code not in flagged])))
     out.append(("pending", _exact_note(exact, exact_pending)))
-    out.append(("conditions", conditions_html(
-        a.velocity, "PᵀṖ + ṖᵀP, scaled (every entry must vanish)")))
+    out.append(("conditions", conditions_html(a.velocity)))
     return [block for block in out if block[1]]
 
 
@@ -498,14 +499,15 @@ def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0,
     return f'<p class="minset"><b>Points of minimum speed:</b> {text}{speed}</p>'
 
 
-def conditions_html(comp: Compatibility | None, title: str) -> str:
+def conditions_html(comp: Compatibility | None) -> str:
+    """The matrix of the compatibility conditions (shown under :data:`FOLDED_BLOCKS`'s
+    title)."""
     if comp is None:
         return ""
     m = np.asarray(comp.conditions, float)
     if m.ndim != 2 or m.shape[0] > 6:
         return ""
-    return (f'<details class="conditions"><summary>{esc(title)}</summary>'
-            f'{float_matrix(m, 1.0)}</details>')  # dimensionless (scaled by the data)
+    return f'<div class="conditions">{float_matrix(m, 1.0)}</div>'  # dimensionless (scaled)
 
 
 def wrench_blocks(w: WrenchAnalysis, state: State, units: Units, exact: ExactForms | None,
@@ -547,6 +549,10 @@ BLOCK_KEYS = ("velocity", "moments", "error", "collinear", "trace_singular", "om
               "omega", "wrench", "screw", "min_speed", "acceleration", "spherical", "notes",
               "pending", "conditions")
 """Every key :func:`results_blocks` may give, in the order the blocks are shown."""
+FOLDED_BLOCKS = {"conditions": "PᵀṖ + ṖᵀP, scaled (every entry must vanish)"}
+"""Blocks shown folded under a title, in a panel folder of their own: the browser keeps a
+folder open while its content changes (an HTML ``<details>`` whose page is replaced at every
+update closes again)."""
 
 
 def results_blocks(results: Results, units: Units, exact: ExactForms | None = None,

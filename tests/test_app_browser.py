@@ -307,3 +307,23 @@ def test_dragging_a_handle_changes_omega(browser: Any, server: Server, screensho
     with capsys.disabled():
         print(f"\n[latency, real browser drag] {len(samples)} drag updates, median "
               f"{np.median(samples):.1f} ms, p95 {np.percentile(samples, 95):.1f} ms")
+
+
+def test_the_conditions_stay_open_while_the_data_change(browser: Any, server: Server) -> None:
+    """The matrix of the compatibility conditions, opened by the student, stays open while
+    a field is edited (it was an HTML <details>, closed again by every update)."""
+    with open_tab(browser, server, VIEWPORT) as (page, session):
+        session.load_preset("example-8.2.1a")
+        assert session.wait_idle(20.0)
+        title = "PᵀṖ + ṖᵀP, scaled (every entry must vanish)"
+        matrix = page.locator(".k8-results .conditions math").first
+        page.get_by_text(title, exact=True).click()
+        matrix.wait_for(state="visible")
+        before = matrix.get_attribute("aria-label")
+        session.edit_field("velocities", 0, "1, 1, 0.5")
+        assert session.wait_idle(20.0)
+        page.wait_for_function(
+            "t => document.querySelector('.k8-results .conditions math')"
+            "?.getAttribute('aria-label') !== t", arg=before)
+        time.sleep(0.5)  # the update rendered
+        assert matrix.is_visible(), "the conditions were folded again by the update"

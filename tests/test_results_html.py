@@ -97,6 +97,25 @@ def test_a_drag_changes_only_the_blocks_whose_values_changed() -> None:
     assert changed == {"omega"}  # the block of the ω and ω̇ rows
 
 
+def test_dragging_incompatible_velocities_leaves_the_notes_alone() -> None:
+    """Example 8.2.1 (a) is incompatible: its verdict gives the residual, the headings say
+    'best rigid fit', and the notes do not repeat them. So a drag of ṗ1 that changes the
+    residual changes the verdict and the results, not the notes (sent again at every step
+    when they quoted the residual)."""
+    preset = PRESETS["example-8.2.1a"]
+    state = state_from_preset(preset)
+    units = Units(preset)
+    before = dict(results_blocks(compute(state, None), units))
+    assert "residual" in before["velocity"] and "best rigid fit" in before["omega"]
+    assert "not compatible" not in before.get("notes", "")
+    v = state.vectors["velocities"][0]
+    moved = state.with_entry(("velocities", 0), VectorEntry(
+        "moved", v.values + np.array([0.0, 0.003, 0.009]), None))
+    after = dict(results_blocks(compute(moved, None), units))
+    assert before["velocity"] != after["velocity"]  # the residual changed
+    assert before.get("notes") == after.get("notes")
+
+
 def test_exact_forms_and_the_pending_note() -> None:
     blocks, html = rendered("example-8.3.1", exact=True)
     assert 'aria-label="½(−1, √2, 0)"' in dict(blocks)["omega"]  # Example 8.3.1: ω exact
@@ -138,6 +157,14 @@ def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(
     boxed = re.findall(r'<span class="long-exact"><math aria-label="([^"]*)">', html)
     assert all(len(unescape(label)) > LONG_EXACT for label in boxed)
     html = re.sub(r'<span class="long-exact">(<math .*?</math>)</span>', r"\1", html)
+    # Since the snapshot: the conditions' matrix is shown in a panel folder of its own (its
+    # title is the folder's), not in a <details> that closed at every update.
+    expected = re.sub(r'<details class="conditions"><summary>[^<]*</summary>(.*?)</details>',
+                      r'<div class="conditions">\1</div>', expected)
+    # ... and the note "The velocities are not compatible…" is not repeated under Notes
+    # (the verdict gives the residual, the headings' badge the best rigid fit).
+    expected = re.sub(r"<li>⚠ The velocities are not compatible with a rigid motion[^<]*</li>",
+                      "", expected).replace('<h4>Notes</h4><ul class="warnings"></ul>', "")
     assert html == expected
 
 
