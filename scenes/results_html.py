@@ -347,7 +347,15 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
         acc_ok = a.acceleration is not None and a.acceleration.compatible and not fit
         ex_wd_trace = ex_wd if acc_ok else None
         wd_unit = _unit(units.omega_dot)
-        rows.append(_row("ω̇, robust form<br><small>ω̇ = 2J⁻¹vect(P̈Pᵀ − Ω²R) (8.33)</small>",
+        # Incompatible accelerations: ω̇ is their best rigid fit, said here (the verdict
+        # gives the residual), so the note saying both is not repeated under Notes.
+        acc_fit = (a.acceleration is not None and not a.acceleration.compatible
+                   and a.omega_dot is not None)
+        if acc_fit:
+            flagged.add(NoteCode.ACCELERATION_INCOMPATIBLE)
+        rows.append(_row("ω̇, robust form" + (' <span class="fit-badge">best rigid fit</span>'
+                                              if acc_fit else "")
+                         + "<br><small>ω̇ = 2J⁻¹vect(P̈Pᵀ − Ω²R) (8.33)</small>",
                          (vector_html(a.omega_dot, ex_wd, mag.omega_dot) + wd_unit)
                          if a.omega_dot is not None else "not determined"))
         rows.append(_row("ω̇, trace form<br><small>Dω̇ = vect(W) (8.27)</small>",

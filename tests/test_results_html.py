@@ -97,23 +97,30 @@ def test_a_drag_changes_only_the_blocks_whose_values_changed() -> None:
     assert changed == {"omega"}  # the block of the ω and ω̇ rows
 
 
-def test_dragging_incompatible_velocities_leaves_the_notes_alone() -> None:
-    """Example 8.2.1 (a) is incompatible: its verdict gives the residual, the headings say
-    'best rigid fit', and the notes do not repeat them. So a drag of ṗ1 that changes the
-    residual changes the verdict and the results, not the notes (sent again at every step
-    when they quoted the residual)."""
-    preset = PRESETS["example-8.2.1a"]
+@pytest.mark.parametrize("preset_id", ["example-8.2.1a", "example-8.3.1"])
+def test_drag_steps_of_incompatible_data_leave_the_notes_alone(preset_id: str) -> None:
+    """Two drag steps of ṗ1 that leave the data incompatible (Example 8.2.1 (a) is; 8.3.1's
+    accelerations become so too): the verdicts give the residuals, the headings and the ω̇
+    row say 'best rigid fit', and the notes do not repeat them, so the residuals change the
+    verdicts and not the notes (sent again at every step when they quoted the residuals)."""
+    preset = PRESETS[preset_id]
     state = state_from_preset(preset)
     units = Units(preset)
-    before = dict(results_blocks(compute(state, None), units))
-    assert "residual" in before["velocity"] and "best rigid fit" in before["omega"]
-    assert "not compatible" not in before.get("notes", "")
     v = state.vectors["velocities"][0]
-    moved = state.with_entry(("velocities", 0), VectorEntry(
-        "moved", v.values + np.array([0.0, 0.003, 0.009]), None))
-    after = dict(results_blocks(compute(moved, None), units))
-    assert before["velocity"] != after["velocity"]  # the residual changed
-    assert before.get("notes") == after.get("notes")
+    steps = []
+    for k in (1, 2):
+        moved = state.with_entry(("velocities", 0), VectorEntry(
+            "moved", v.values + k * np.array([0.0, 0.03, 0.09]), None))
+        steps.append(dict(results_blocks(compute(moved, None), units)))
+    first, second = steps
+    assert "residual" in first["velocity"] and "best rigid fit" in first["omega"]
+    assert first["velocity"] != second["velocity"]  # the residual changed
+    assert first.get("notes") == second.get("notes")
+    assert "not compatible" not in first.get("notes", "")
+    if preset.accelerations is not None:
+        assert "Accelerations incompatible" in first["acceleration"]
+        assert first["acceleration"] != second["acceleration"]
+        assert 'ω̇, robust form <span class="fit-badge">best rigid fit</span>' in first["omega"]
 
 
 def test_exact_forms_and_the_pending_note() -> None:
@@ -164,7 +171,15 @@ def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(
     # ... and the note "The velocities are not compatible…" is not repeated under Notes
     # (the verdict gives the residual, the headings' badge the best rigid fit).
     expected = re.sub(r"<li>⚠ The velocities are not compatible with a rigid motion[^<]*</li>",
-                      "", expected).replace('<h4>Notes</h4><ul class="warnings"></ul>', "")
+                      "", expected)
+    # ... nor the accelerations' when ω̇ is their best fit: the ω̇ row says it.
+    acc_note = re.compile(r"<li>⚠ The accelerations are not compatible with a rigid motion "
+                          r"[^<]*ω̇ shown is the best rigid fit[^<]*</li>")
+    if acc_note.search(expected):
+        expected = acc_note.sub("", expected).replace(
+            "ω̇, robust form<br>", 'ω̇, robust form <span class="fit-badge">best rigid fit'
+            "</span><br>")
+    expected = expected.replace('<h4>Notes</h4><ul class="warnings"></ul>', "")
     assert html == expected
 
 
