@@ -106,6 +106,11 @@ then sent back once applied (:meth:`Panel.update`). Outside it the browser alrea
 panel's write before the student typed, and nothing is sent back."""
 
 
+def _block_order(key: str) -> int:
+    """Where a block of :func:`scenes.results_html.results_blocks` goes in the results."""
+    return BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
+
+
 def set_value(handle: viser.GuiInputHandle[T], value: T) -> None:
     """Assign an input's value from the server (typed: ``value`` must match the handle).
 
@@ -524,7 +529,7 @@ class Panel:
         for key, html in wanted.items():
             handle = self._blocks.get(key)
             if handle is None:
-                order = BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
+                order = _block_order(key)
                 with self.results:
                     if key in FOLDED_BLOCKS:
                         folder = self.gui.add_folder(FOLDED_BLOCKS[key], order=float(order),
@@ -542,8 +547,6 @@ class Panel:
 
     def results_html(self) -> str:
         """The results as shown: every non-empty block, in order (for tests)."""
-        def order(key: str) -> int:
-            return BLOCK_KEYS.index(key) if key in BLOCK_KEYS else len(BLOCK_KEYS)
-
-        return "".join(self._block_html[key] for key in sorted(self._block_html, key=order)
+        return "".join(self._block_html[key] for key in sorted(self._block_html,
+                                                                key=_block_order)
                        if self._block_html[key])

@@ -640,7 +640,7 @@ def errors_html(errors: Mapping[FieldKey, ExpressionError], labels: Sequence[str
                      + "…" * (end < len(text)))
             where = f" at character {pos + 1}"
         else:
-            start, end = _excerpt(len(text), 0)
+            _, end = _excerpt(len(text), 0)
             shown = esc(text[:end]) + "…" * (end < len(text))
             where = ""
         lines.append(f'<div class="field-error" role="alert">⚠ <b>{esc(name)}</b>: '
