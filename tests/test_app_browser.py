@@ -1,8 +1,10 @@
 """The app in a real browser (headless chromium, playwright sync API).
 
 One server (``python app.py --port <free>``) and one browser per module; tabs are opened one
-at a time (software WebGL is CPU-heavy). Screenshots go to ``tests/screenshots/``; look at
-them after a change of the scene or the panel.
+at a time (software WebGL is CPU-heavy). The tests that need what the session drew or the
+camera the browser reported (the real mouse drag, the conditions folder) use the app's
+sessions on a server in this process instead (:mod:`tests.inprocess`). Screenshots go to
+``tests/screenshots/``; look at them after a change of the scene or the panel.
 """
 
 from __future__ import annotations
