@@ -527,10 +527,14 @@ class View:
         try:
             cam = self.client.camera
             if cam.image_width > 0 and cam.image_height > 0:
-                width, height = css_size(float(cam.image_width), float(cam.image_height))
+                return self._screen_of(float(cam.image_width), float(cam.image_height))
         except (AssertionError, AttributeError, ValueError, TypeError):
             pass
         return Screen(width, height, PANEL_PX_PRESENT if self.present else PANEL_PX)
+
+    def _screen_of(self, width: float, height: float) -> Screen:
+        """The screen of a canvas of ``width`` × ``height`` device px as viser reports it."""
+        return Screen(*css_size(width, height), PANEL_PX_PRESENT if self.present else PANEL_PX)
 
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
         screen = self.screen()
@@ -872,8 +876,7 @@ class View:
             return 0
         if not (width > 0 and height > 0 and fov > 0):
             return 0
-        screen = Screen(*css_size(float(width), float(height)),
-                        PANEL_PX_PRESENT if self.present else PANEL_PX)
+        screen = self._screen_of(float(width), float(height))
         viewport = Viewport(screen.width, screen.height, right_limit=screen.right_limit)
         try:
             projection = Projection.from_camera(position, wxyz, fov, viewport,
