@@ -22,6 +22,7 @@ so the answer is the same in millimetres and in metres.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -171,9 +172,9 @@ def _validate_axis(axis_point, axis_direction):
         raise ZeroAxisDirectionError(
             "is the zero vector; the screw axis needs a nonzero direction (e.g. ω)",
             "axis_direction")
-    d = d / big                       # rescale first: no underflow / overflow in the norm
-    e = d / np.linalg.norm(d)
-    return a, e
+    x, y, z = (float(c) / big for c in d)  # rescale first: no underflow / overflow
+    n = math.sqrt(x * x + y * y + z * z)
+    return a, np.array([x / n, y / n, z / n])
 
 
 def _is_closed(f: np.ndarray, nv: int) -> bool:
@@ -221,9 +222,11 @@ def _edge_terms(ax: np.ndarray, ay: np.ndarray):
     bx, by = ax[:, _NEXT], ay[:, _NEXT]
     dx, dy = bx - ax, by - ay
     dd = dx * dx + dy * dy
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(dd > 0.0, -(ax * dx + ay * dy) / dd, 0.0)
-    np.clip(s, 0.0, 1.0, out=s)
+    # A zero-length edge has dx = dy = 0, hence s = −0 / 1 = 0. Clipped by two ufuncs:
+    # np.clip's wrappers cost more than the work on these (F, 3) arrays.
+    s = -(ax * dx + ay * dy) / np.where(dd > 0.0, dd, 1.0)
+    np.maximum(s, 0.0, out=s)
+    np.minimum(s, 1.0, out=s)
     nx, ny = ax + s * dx, ay + s * dy
     return s, nx * nx + ny * ny, ax * by - ay * bx
 
@@ -298,6 +301,25 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
+def _frame_along(e: np.ndarray) -> np.ndarray:
+    """The columns (u, w, e) of a right-handed orthonormal frame whose third axis is the unit
+    vector ``e``: u = e × h / ‖e × h‖, h the coordinate axis along e's smallest component
+    (the first of equal ones), and w = e × u. On floats: three components cost less so than
+    as numpy arrays."""
+    ex, ey, ez = (float(x) for x in e)
+    ax, ay, az = abs(ex), abs(ey), abs(ez)
+    if ax <= ay and ax <= az:       # h = x: e × h = (0, ez, −ey)
+        ux, uy, uz = 0.0, ez, -ey
+    elif ay <= az:                  # h = y: (−ez, 0, ex)
+        ux, uy, uz = -ez, 0.0, ex
+    else:                           # h = z: (ey, −ex, 0)
+        ux, uy, uz = ey, -ex, 0.0
+    n = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ux, uy, uz = ux / n, uy / n, uz / n
+    wx, wy, wz = ey * uz - ez * uy, ez * ux - ex * uz, ex * uy - ey * ux
+    return np.array([[ux, wx, ex], [uy, wy, ey], [uz, wz, ez]])
 
 
 def _triangles(v: np.ndarray, f: np.ndarray) -> _Triangles:
@@ -394,12 +416,7 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     tol2 = tol * tol
 
     # Right-handed orthonormal frame (u, w, e), origin at the body's bounding-box centre.
-    helper = np.zeros(3)
-    helper[int(np.argmin(np.abs(e)))] = 1.0
-    u = _cross(e, helper)
-    u /= np.linalg.norm(u)
-    w = _cross(e, u)
-    frame = np.column_stack((u, w, e))
+    frame = _frame_along(e)
     centre = 0.5 * (bb_lo + bb_hi)
     pv = (v - centre) @ frame          # vertex coordinates (q_u, q_w, t)
     o = (a - centre) @ frame[:, :2]    # the ISA, seen along e, is this 2D point
@@ -461,22 +478,23 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     cl_lo = h[np.concatenate(([0], breaks + 1))]
     cl_hi = h[np.concatenate((breaks, [h.size - 1]))]
 
-    # (4) classify each gap between consecutive clusters: on the surface (within tol of a face
-    #     near the line), else inside or outside by the generalized winding number.
+    # (4) classify each gap between consecutive clusters: in the body when its middle is inside
+    #     by the generalized winding number, or on the surface (within tol of a face near the
+    #     line). The winding number is the cheaper test, so it goes first: a gap that it
+    #     finds inside (the usual gap of an axis through the body) needs no distances.
     gap_in = np.zeros(cl_lo.size - 1, dtype=bool)
     if gap_in.size:
         mid_t = 0.5 * (cl_hi[:-1] + cl_lo[1:])
-        cidx = np.flatnonzero(contains | edge_near.any(axis=1))
-        if cidx.size:
-            tri_c = np.stack((X[cidx], Y[cidx], T[cidx]), axis=-1)      # (C, 3 vertices, 3)
-            mrel = np.zeros((gap_in.size, 3))
-            mrel[:, 2] = mid_t
-            dist = _point_triangle_distance(np.repeat(mrel, cidx.size, axis=0),
-                                            np.tile(tri_c, (gap_in.size, 1, 1)))
-            gap_in = np.asarray((dist.reshape(gap_in.size, cidx.size) <= tol).any(axis=1))
+        gap_in = np.abs(_winding_numbers_on_axis(X, Y, T, mid_t)) > 0.5
         rest = np.flatnonzero(~gap_in)
-        if rest.size:
-            gap_in[rest] = np.abs(_winding_numbers_on_axis(X, Y, T, mid_t[rest])) > 0.5
+        cidx = np.flatnonzero(contains | edge_near.any(axis=1))
+        if rest.size and cidx.size:
+            tri_c = np.stack((X[cidx], Y[cidx], T[cidx]), axis=-1)      # (C, 3 vertices, 3)
+            mrel = np.zeros((rest.size, 3))
+            mrel[:, 2] = mid_t[rest]
+            dist = _point_triangle_distance(np.repeat(mrel, cidx.size, axis=0),
+                                            np.tile(tri_c, (rest.size, 1, 1)))
+            gap_in[rest] = (dist.reshape(rest.size, cidx.size) <= tol).any(axis=1)
 
     # (5) runs of clusters joined by inside gaps are the pieces of the set.
     pieces = []
@@ -488,9 +506,10 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     pieces_arr = np.asarray(pieces, dtype=float)
     lengths = pieces_arr[:, 1] - pieces_arr[:, 0]
 
+    foot = centre + frame[:, :2] @ q_star          # the line {q* + t e}, at t = 0
+
     def to_3d(heights_: np.ndarray) -> np.ndarray:
-        local = np.column_stack((np.broadcast_to(q_star, (heights_.size, 2)), heights_))
-        return centre + local @ frame.T
+        return foot + heights_[:, None] * frame[:, 2]
 
     if not np.any(lengths > tol):
         kind = "point"
@@ -546,21 +565,24 @@ def _faces_near(geo: _Triangles, x: np.ndarray, within: float) -> np.ndarray:
     h = np.abs(np.einsum("fj,fj->f", rel[:, 0], geo.normals))
     inside = geo.proper & (np.einsum("fkj,fkj->fk", rel, geo.inward) >= 0.0).all(axis=1)
     near = inside & (h <= within)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(geo.edge_dd > 0.0,
-                     np.einsum("fkj,fkj->fk", rel, geo.edges) / geo.edge_dd, 0.0)
-    np.clip(s, 0.0, 1.0, out=s)
+    # A zero-length edge (edge_dd = 0) has a zero numerator: s = 0 (as in _edge_terms).
+    s = np.einsum("fkj,fkj->fk", rel, geo.edges) / np.where(geo.edge_dd > 0.0, geo.edge_dd,
+                                                            1.0)
+    np.maximum(s, 0.0, out=s)
+    np.minimum(s, 1.0, out=s)
     r = rel - s[..., None] * geo.edges
     return near | (np.einsum("fkj,fkj->fk", r, r) <= within * within).any(axis=1)
 
 
-def _distinct_directions(normals: np.ndarray) -> list[np.ndarray]:
-    kept: list[np.ndarray] = []
-    for n in normals:
-        if not np.any(n):
+def _distinct_directions(normals: np.ndarray) -> list[tuple[float, float, float]]:
+    """The unit normals that differ in direction (a zero normal, of a face without area,
+    is none), on floats: there are a few, and numpy's cost per call would be most of it."""
+    kept: list[tuple[float, float, float]] = []
+    for x, y, z in normals.tolist():
+        if x == 0.0 and y == 0.0 and z == 0.0:
             continue
-        if all(float(n @ k) < 1.0 - 1e-9 for k in kept):
-            kept.append(n)
+        if all(x * a + y * b + z * c < 1.0 - 1e-9 for a, b, c in kept):
+            kept.append((x, y, z))
     return kept
 
 
@@ -572,7 +594,8 @@ def element_on_mesh(mesh: ClosedMesh, ms: MinSpeedSet) -> BodyElement:
     if ms.kind == "segment_on_axis":
         return BodyElement("interior", np.zeros((0, 3)))
     v, f, tol = mesh.vertices, mesh.faces, mesh.tol
-    x = np.asarray(ms.points, float).mean(axis=0)
+    pts = np.asarray(ms.points, float)
+    x = pts[0] if len(pts) == 1 else pts.sum(axis=0) / len(pts)
     geo = mesh.triangles if mesh.triangles is not None else _triangles(v, f)
     on = _faces_near(geo, x, 1e3 * tol)
     planes = _distinct_directions(geo.normals[on])
