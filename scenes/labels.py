@@ -432,12 +432,18 @@ def carry_layout(layout: Layout, before: Sequence[Label], after: Sequence[Label]
     its box by its anchor's move on screen, its world position by the anchor's move in the
     world. For the steps of a drag between two full layouts (a label stays next to its
     moving arrow tip; a full layout comes at most a few tenths of a second later). None when
-    it cannot be carried: other labels or sizes, or an anchor that left the screen."""
+    it cannot be carried: other labels or sizes, or an anchor that left the screen.
+    ``layout`` is one made for ``projection`` and ``viewport``: a label whose anchors did not
+    move keeps its spot as it is."""
     if len(before) != len(after) or len(layout.boxes) != len(after):
         return None
     positions: list[Vec3 | None] = []
     boxes: list[Box | None] = []
     for old, new, where, box in zip(before, after, layout.labels, layout.boxes):
+        if old == new:          # what it names did not move: it stays where it is
+            positions.append(where)
+            boxes.append(box)
+            continue
         if old.size != new.size or old.first != new.first or len(old.also) != len(new.also):
             return None
         if where is None or box is None:

@@ -67,6 +67,7 @@ from scenes.drawing import (
     shade,
 )
 from scenes.labels import (
+    Box,
     Headline,
     Label,
     Layout,
@@ -169,6 +170,9 @@ class View:
         ratio when frames are slow), also before it has applied a camera just sent. Cleared
         when the browser reports the camera the server set, or one of its own."""
         self.leaders: Node | None = None
+        self._leader_memo: tuple[Projection, Viewport, dict[tuple[Label, Box], Any]] | None = None
+        """The last update's leader lines by (label, box), for the camera and viewport they
+        were drawn for (a drag step leaves most labels where they were)."""
         self._layout_input: tuple[Any, ...] | None = None
         """The last update's label layout input: (labelled nodes, labels, fixed, headline)."""
         self._nodes: list[Node | ArrowBatch] = []
@@ -831,6 +835,8 @@ class View:
                 continue
             node.show(anchor="center-center")
             now = node.position
+            if now == position:
+                continue
             if now is not None:
                 seen = self.projection.to_screen(now)
                 cx, cy = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
@@ -843,29 +849,44 @@ class View:
         """A thin line from each anchor to its label's box, for the labels the layout had to
         set apart (farther than ``LEADER_PX``): which point a label names stays clear."""
         assert self.projection is not None
+        memo = self._leader_memo
+        if memo is None or memo[0] is not self.projection or memo[1] != self.viewport:
+            memo = (self.projection, self.viewport, {})
+        known = memo[2]
+        kept: dict[tuple[Label, Box], Any] = {}
         segs = []
         for label, box in zip(labels, layout.boxes):
             if box is None:
                 continue
-            for point in (label.anchor, *label.also):
-                px = self.projection.to_screen(point)
-                if px is not None and self.viewport.shows(px[0], px[1]):
-                    break
-            else:
-                continue
-            nx = min(max(px[0], box[0]), box[2])
-            ny = min(max(px[1], box[1]), box[3])
-            d = float(np.hypot(nx - px[0], ny - px[1]))
-            if d <= LEADER_PX:
-                continue
-            start = 4.0 / d  # from 4 px off the anchor (its marker stays clear)
-            sx, sy = px[0] + start * (nx - px[0]), px[1] + start * (ny - px[1])
-            segs.append((self.projection.to_world(sx, sy, px[2]),
-                         self.projection.to_world(nx, ny, px[2])))
+            key = (label, box)  # the same label in the same box: the same leader, if any
+            seg = known[key] if key in known else self._leader(label, box)
+            kept[key] = seg
+            if seg is not None:
+                segs.append(seg)
+        self._leader_memo = (memo[0], memo[1], kept)  # this update's labels only
         if segs and self.leaders is not None:
             self.leaders.show(points=np.array(segs, dtype=np.float32))
         elif self.leaders is not None:
             self.leaders.hide()
+
+    def _leader(self, label: Label, box: Box) -> tuple[Vec3, Vec3] | None:
+        """The leader line from ``label``'s first anchor on screen to its box, or None (no
+        anchor on screen, or the box within ``LEADER_PX`` of it)."""
+        assert self.projection is not None
+        for point in (label.anchor, *label.also):
+            px = self.projection.to_screen(point)
+            if px is not None and self.viewport.shows(px[0], px[1]):
+                break
+        else:
+            return None
+        nx = min(max(px[0], box[0]), box[2])
+        ny = min(max(px[1], box[1]), box[3])
+        d = math.hypot(nx - px[0], ny - px[1])
+        if d <= LEADER_PX:
+            return None
+        start = 4.0 / d  # from 4 px off the anchor (its marker stays clear)
+        sx, sy = px[0] + start * (nx - px[0]), px[1] + start * (ny - px[1])
+        return (self.projection.to_world(sx, sy, px[2]), self.projection.to_world(nx, ny, px[2]))
 
     def follow_camera(self, position: Sequence[float], wxyz: Sequence[float], fov: float,
                       width: float, height: float) -> int:
