@@ -17,6 +17,7 @@ changed (:data:`BLOCK_KEYS` orders them); :func:`results_html` joins them into o
 from __future__ import annotations
 
 import html
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
@@ -103,13 +104,13 @@ def _math(fragment: str, plain: str) -> str:
     return f'<math aria-label="{esc(plain)}">{fragment}</math>'
 
 
-def _mn(x: float) -> str:
-    """A number; a negative one as its own row, so that the minus is a prefix sign (no
-    operator spacing after a comma)."""
-    text = format_float(float(x))
+def _mn(text: str) -> str:
+    """A number formatted by :func:`format_float` (digits, signs, "×10", superscripts, "nan",
+    "∞": nothing to escape); a negative one as its own row, so that the minus is a prefix
+    sign (no operator spacing after a comma)."""
     if text.startswith(("−", "-")):
-        return f"<mrow><mo>−</mo><mn>{esc(text[1:])}</mn></mrow>"
-    return f"<mn>{esc(text)}</mn>"
+        return f"<mrow><mo>−</mo><mn>{text[1:]}</mn></mrow>"
+    return f"<mn>{text}</mn>"
 
 
 ROUND_OFF = 1e-12
@@ -121,26 +122,28 @@ def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) ->
     """``scale``: the problem's own size of this quantity (e.g. the points' spread for a
     length), so that a vector that is round-off as a whole (P₀′ ≈ 10⁻¹⁷ on a unit cube)
     shows as 0 too."""
-    arr = [float(x) for x in values]
-    big = max((abs(x) for x in arr if np.isfinite(x)), default=0.0)
-    big = max(big, float(scale) if np.isfinite(scale) else 0.0)
-    return [0.0 if abs(x) <= ROUND_OFF * big else x for x in arr]
+    arr = values.tolist() if isinstance(values, np.ndarray) else [float(x) for x in values]
+    big = max((abs(x) for x in arr if math.isfinite(x)), default=0.0)
+    scale = float(scale)
+    big = max(big, scale if math.isfinite(scale) else 0.0)
+    return [0.0 if abs(x) <= ROUND_OFF * big else float(x) for x in arr]
 
 
 def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
     """MathML row vector "(1, −1, 1)" of floats, with its plain text."""
-    values = _display_values(values, scale)
-    inner = "<mo>,</mo>".join(_mn(x) for x in values)
-    plain = "(" + ", ".join(format_float(float(x)) for x in values) + ")"
-    return _math(f"<mo>(</mo>{inner}<mo>)</mo>", plain)
+    texts = [format_float(x) for x in _display_values(values, scale)]
+    inner = "<mo>,</mo>".join(_mn(t) for t in texts)
+    return _math(f"<mo>(</mo>{inner}<mo>)</mo>", "(" + ", ".join(texts) + ")")
 
 
 def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
-    flat = _display_values(np.asarray(rows, float).ravel(), scale)
-    rows = np.asarray(flat).reshape(np.shape(rows))
-    body = "".join("<mtr>" + "".join(f"<mtd>{_mn(x)}</mtd>" for x in row) + "</mtr>"
-                   for row in rows)
-    plain = "; ".join(", ".join(format_float(float(x)) for x in row) for row in rows)
+    m = np.asarray(rows, float)
+    flat = [format_float(x) for x in _display_values(m.ravel(), scale)]
+    width = m.shape[1] if m.ndim == 2 else len(flat)
+    texts = [flat[k:k + width] for k in range(0, len(flat), width)] if width else []
+    body = "".join("<mtr>" + "".join(f"<mtd>{_mn(t)}</mtd>" for t in row) + "</mtr>"
+                   for row in texts)
+    plain = "; ".join(", ".join(row) for row in texts)
     return _math(f'<mrow><mo>[</mo><mtable>{body}</mtable><mo>]</mo></mrow>', plain)
 
 
