@@ -8,6 +8,7 @@ drawn. :mod:`scenes.view` puts the results into scene nodes; the camera is
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, TypedDict
 
@@ -130,11 +131,18 @@ ARROW_FRACTION = 0.45
 
 def dashes(a: np.ndarray, b: np.ndarray, count: int = 9, duty: float = 0.55) -> np.ndarray:
     """``count`` dashes from ``a`` to ``b`` as (count, 2, 3) segments (drawing geometry)."""
-    t0 = np.arange(count) / count
-    t1 = t0 + duty / count
+    t = _dash_ends(count, duty)                                  # (count, 2, 1)
     a = np.asarray(a, float)
-    d = np.asarray(b, float) - a
-    return np.stack([a + t0[:, None] * d, a + t1[:, None] * d], axis=1)
+    return a + t * (np.asarray(b, float) - a)
+
+
+@functools.lru_cache(maxsize=8)
+def _dash_ends(count: int, duty: float) -> np.ndarray:
+    """Where the dashes of :func:`dashes` start and end, as fractions of the way."""
+    t0 = np.arange(count) / count
+    ends = np.stack([t0, t0 + duty / count], axis=1)[:, :, None]
+    ends.setflags(write=False)
+    return ends
 
 
 def rotation_from_x(direction: np.ndarray) -> tuple[float, float, float, float]:

@@ -594,7 +594,8 @@ class View:
         scale = self.scales.acceleration if kind == "accelerations" else self.scales.vector
         # Too short to see: the threshold below which _arrow draws nothing (a vector that is
         # drawn keeps its handle at its tip, where a student looks for it).
-        if np.linalg.norm(scale * state.vectors[kind][index].values) >= 1e-4 * self.scales.size:
+        x, y, z = state.vectors[kind][index].values.tolist()
+        if abs(scale) * math.hypot(x, y, z) >= 1e-4 * self.scales.size:
             return np.zeros(3)
         if self.projection is not None:
             away = -(self.projection.right + 0.6 * self.projection.up)
@@ -622,10 +623,13 @@ class View:
         assert self.scales is not None
         if vec is None or not visible:
             return None
-        end = np.asarray(start, float) + scale * np.asarray(vec, float)
-        if not np.all(np.isfinite(end)) or np.linalg.norm(end - start) < 1e-4 * self.scales.size:
+        start = np.asarray(start, float)
+        end = start + scale * np.asarray(vec, float)
+        dx, dy, dz = (end - start).tolist()
+        length = math.hypot(dx, dy, dz)
+        if not math.isfinite(length) or length < 1e-4 * self.scales.size:
             return None
-        batch.add(np.asarray(start, float), end, shade(color))
+        batch.add(start, end, shade(color))
         return end
 
     def update(self, frame: Frame) -> int:
