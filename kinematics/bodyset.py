@@ -522,7 +522,11 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     points.setflags(write=False)
     segs.setflags(write=False)
     found = MinSpeedSet(kind, points, float(distance), segs)
-    return MinSpeedSet(kind, points, float(distance), segs, element_on_mesh(mesh, found))
+    element = element_on_mesh(mesh, found)
+    if kind == "point" and element.kind == "vertex":
+        points = element.corners.copy()  # the vertex itself, not the line's round-off near it
+        points.setflags(write=False)
+    return MinSpeedSet(kind, points, float(distance), segs, element)
 
 
 # --------------------------------------------------------------------------- points of the body

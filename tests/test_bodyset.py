@@ -211,6 +211,19 @@ def test_skew_axis_missing_the_cube_nearest_a_vertex_gives_that_vertex():
     assert r.segments.shape == (0, 2, 3)
 
 
+def test_a_point_of_minimum_speed_at_a_vertex_is_that_vertex_exactly():
+    # Axes near the skew one above, turned and moved a little (seeded): the set stays the
+    # vertex (1, 1, 1). The line's own nearest point carries round-off (e.g. 1 − 2⁻⁵³); the
+    # answer is the vertex itself, so that the drawing does not move while a drag keeps it.
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        point = np.array([2.0, 2.0, 2.0]) + 0.05 * rng.normal(size=3)
+        direction = np.array([1.0, -1.0, 0.0]) + 0.05 * rng.normal(size=3)
+        r = run(unit_cube(), point, direction)
+        assert r.kind == "point" and r.element is not None and r.element.kind == "vertex"
+        assert r.points.tolist() == [[1.0, 1.0, 1.0]]
+
+
 def test_skew_axis_missing_the_cube_nearest_an_edge_interior_gives_that_edge_point():
     # the line (0.5, 2 + s, 2 − s): distance² from (x, 1, 1) is (x − 0.5)² + 2
     r = run(unit_cube(), [0.5, 2.0, 2.0], [0, 1.0, -1.0])
