@@ -54,6 +54,15 @@ def assign(handle: Any, name: str, value: Any) -> None:
     impl.api._queue_scene_message(message)
 
 
+def unsynced(gizmo: Any) -> None:
+    """Stop viser echoing a transform control's dragged pose to the other clients of its
+    scene. At every pose the browser sends, viser 1.1.1 queues an orientation and a position
+    message for every client but the dragging one (each waking the event loop): in a scene
+    of one client (a tab's own scene) they go to nobody. The drag callbacks still run and
+    the handle still holds the pose."""
+    gizmo._impl_aux.sync_cb = None
+
+
 def set_content(handle: Any, html: str) -> None:
     """``handle.content = html`` for an HTML element known to show something else."""
     impl = handle._impl

@@ -429,6 +429,7 @@ class View:
             disable_rotations=True, disable_sliders=True, depth_test=False,
             line_width=GIZMO_LINE_PRESENT if self.present else GIZMO_LINE,
             opacity=0.9, position=where, visible=bool(self._handles_sent))
+        fastprops.unsynced(gizmo)  # the tab's own scene: no other client to echo the drag to
         gizmo.on_update(self._gizmo_callback(i))
         self._static.append(gizmo)
         self.gizmos.append(gizmo)

@@ -209,3 +209,36 @@ def asyncio_run(coro: Any) -> None:
     import asyncio
 
     asyncio.run(coro)
+
+
+def test_an_unsynced_gizmo_drag_queues_no_echo_and_still_runs_its_callbacks(
+        server: viser.ViserServer) -> None:
+    import asyncio
+
+    from viser import _messages
+
+    synced = server.scene.add_transform_controls("/fp/g1")
+    alone = server.scene.add_transform_controls("/fp/g2")
+    fastprops.unsynced(alone)
+    calls: list[Any] = []
+    alone.on_update(calls.append)
+    loop = asyncio.new_event_loop()
+    try:
+        def drag(name: str) -> list[Any]:
+            pose = _messages.TransformControlsUpdateMessage(name, (1.0, 0.0, 0.0, 0.0),
+                                                            (1.0, 2.0, 3.0))
+            return recorded(server, lambda: loop.run_until_complete(
+                server.scene._handle_transform_controls_updates(7, pose)))
+
+        # viser's echo of a drag to the scene's other clients, as the setters would queue it
+        echo = drag("/fp/g1")
+        assert sorted(type(m).__name__ for m in echo) == ["SetOrientationMessage",
+                                                           "SetPositionMessage"]
+        assert all(m.excluded_self_client == 7 for m in echo)
+        assert drag("/fp/g2") == []
+        assert len(calls) == 1 and calls[0].target is alone
+        assert alone.position.tolist() == [1.0, 2.0, 3.0]
+    finally:
+        loop.close()
+        synced.remove()
+        alone.remove()
