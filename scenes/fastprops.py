@@ -15,10 +15,12 @@ that changes its internals fails there, not in a classroom.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import itertools
 import secrets
 import time
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -61,6 +63,34 @@ def unsynced(gizmo: Any) -> None:
     of one client (a tab's own scene) they go to nobody. The drag callbacks still run and
     the handle still holds the pose."""
     gizmo._impl_aux.sync_cb = None
+
+
+@contextlib.contextmanager
+def sent_together(client: Any) -> Iterator[None]:
+    """``with client.atomic(): ...`` followed by ``client.flush()``, waking viser's event loop
+    once instead of twice. Each wake-up is a write to the loop's self-pipe from this thread,
+    which then waits for the interpreter lock while the woken loop runs: measured with
+    py-spy, the two came to an eighth of a drag step's time in the session's worker. The
+    loop then does what the two would have had it do, in their order: see that the messages
+    queued in the block are there (the outermost block only), and send them now."""
+    buffer = client._websock_connection.get_message_buffer()
+    buffer.atomic_start()
+    try:
+        yield
+    finally:
+        with buffer.buffer_lock:  # atomic_end(), without its own wake-up
+            buffer.atomic_counter -= 1
+            outermost = buffer.atomic_counter == 0
+        try:
+            buffer.event_loop.call_soon_threadsafe(_release, buffer, outermost)
+        except RuntimeError:
+            pass  # the event loop is closed (the server stopped): nothing to wake
+
+
+def _release(buffer: Any, outermost: bool) -> None:
+    if outermost:
+        buffer.message_event.set()
+    buffer.flush_event.set()
 
 
 def set_content(handle: Any, html: str) -> None:

@@ -1451,7 +1451,7 @@ class Session:
 
     def _render(self) -> None:
         frame = self.frame()
-        with self.client.atomic():
+        with fastprops.sent_together(self.client):  # atomic, then flushed
             self.view.update(frame)
             self.panel.update(frame)
             if self.attempt is not None:
@@ -1468,7 +1468,6 @@ class Session:
             self.lab.show(frame.state, frame.results, self.view.scales, self.panel.units)
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
-        self.client.flush()
         self.renders += 1
 
     def _new_exact(self) -> None:

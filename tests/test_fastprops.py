@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -242,3 +243,49 @@ def test_an_unsynced_gizmo_drag_queues_no_echo_and_still_runs_its_callbacks(
         loop.close()
         synced.remove()
         alone.remove()
+
+
+def test_sent_together_wakes_the_event_loop_once_and_leaves_the_buffer_as_atomic_and_flush(
+        server: viser.ViserServer) -> None:
+    from types import SimpleNamespace
+
+    ws = server._websock_server
+    buffer = ws.get_message_buffer()
+    loop = buffer.event_loop
+    wakes: list[Any] = []
+    inner = loop.call_soon_threadsafe
+
+    def counting(callback: Any, *args: Any) -> Any:
+        wakes.append((callback, args))
+        return inner(callback, *args)
+
+    node = server.scene.add_icosphere("/fp/together", radius=0.1)
+    loop.call_soon_threadsafe = counting  # type: ignore[method-assign]
+    try:
+        with server.atomic():
+            node.position = (1.0, 0.0, 0.0)
+        server.flush()
+        assert len(wakes) == 2  # viser's own: atomic_end's and flush's
+        wakes.clear()
+        with fastprops.sent_together(SimpleNamespace(_websock_connection=ws)):
+            with fastprops.sent_together(SimpleNamespace(_websock_connection=ws)):
+                node.position = (2.0, 0.0, 0.0)
+                assert buffer.atomic_counter == 2
+            assert buffer.atomic_counter == 1
+            node.position = (3.0, 0.0, 0.0)
+        assert buffer.atomic_counter == 0
+        # One wake-up per block: the inner one only flushes, the outer one also releases
+        # the block's messages (what atomic_end's own wake-up did).
+        assert [(callback.__name__, args) for callback, args in wakes] == [
+            ("_release", (buffer, False)), ("_release", (buffer, True))]
+        buffer.message_event.clear()
+        buffer.flush_event.clear()
+        done = threading.Event()
+        inner(done.set)
+        assert done.wait(5.0)
+        assert not buffer.message_event.is_set() and not buffer.flush_event.is_set()
+        fastprops._release(buffer, True)
+        assert buffer.message_event.is_set() and buffer.flush_event.is_set()
+    finally:
+        loop.call_soon_threadsafe = inner  # type: ignore[method-assign]
+        node.remove()

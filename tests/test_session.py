@@ -46,6 +46,7 @@ class FakeClient:
         self.camera = SimpleNamespace(position=None, look_at=None, up_direction=None)
         self.client_id = 0
         self.flushes = 0
+        self._websock_connection = server._websock_server  # its (broadcast) message buffer
 
     def atomic(self) -> Any:
         return self.server.atomic()
