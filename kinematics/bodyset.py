@@ -306,8 +306,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _frame_along(e: np.ndarray) -> np.ndarray:
     """The columns (u, w, e) of a right-handed orthonormal frame whose third axis is the unit
     vector ``e``: u = e × h / ‖e × h‖, h the coordinate axis along e's smallest component
-    (the first of equal ones), and w = e × u. On floats: three components cost less so than
-    as numpy arrays."""
+    (the first of equal ones), and w = e × u. Computed on Python floats: for three
+    components, numpy's cost per call would be most of the work."""
     ex, ey, ez = (float(x) for x in e)
     ax, ay, az = abs(ex), abs(ey), abs(ez)
     if ax <= ay and ax <= az:       # h = x: e × h = (0, ez, −ey)

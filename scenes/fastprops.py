@@ -8,6 +8,11 @@ value only when it already knows it differs from what was sent, with the right t
 so these functions do the rest of what the setters do: store the value in the handle, queue the
 same message. Other properties go through the public setters.
 
+The other shortcuts here are of the same kind, each measured under dragging clients: viser's
+echo of a dragged gizmo to the other clients of a one-client scene switched off
+(:func:`unsynced`), one wake-up of viser's event loop for an atomic block and its flush
+(:func:`sent_together`), type hints computed once per class, short element ids.
+
 Pinned to viser 1.1.1 (``requirements.txt``): ``tests/test_fastprops.py`` checks that each
 function queues the same message and leaves the handle as the public setter does, so a viser
 that changes its internals fails there, not in a classroom.
