@@ -808,9 +808,8 @@ class Session:
             now = time.perf_counter()
             self.timing.samples.extend(now - t for t in poses)
         elif render_lab and self.results is not None:
-            with self.client.atomic():
+            with fastprops.sent_together(self.client):
                 self.lab.show(self.state, self.results, self.view.scales, self.panel.units)
-            self.client.flush()
 
     def _apply_pose(self, pose: _Pose) -> bool:
         """A handle's pose into the data; True if the data changed."""
@@ -1369,11 +1368,10 @@ class Session:
             return
         now = time.monotonic()
         k = player.index(now)
-        with self.client.atomic():
+        with fastprops.sent_together(self.client):  # atomic, then flushed
             self.motion_view.move(k)
             self.motion_panel.show_time(player.time(now), player.track.span, self._time_unit())
             self._show_inertia_instant(player.track, k)
-        self.client.flush()
 
     def _stop_motion(self) -> None:
         """Stop playing and remove the moving copy (the data or the scene changed)."""
