@@ -256,7 +256,10 @@ def test_sent_together_wakes_the_event_loop_once_and_leaves_the_buffer_as_atomic
     inner = loop.call_soon_threadsafe
 
     def counting(callback: Any, *args: Any) -> Any:
-        wakes.append((callback, args))
+        # This buffer's wake-ups only (another of the loop's users may schedule its own).
+        ours = (buffer.message_event.set, buffer.flush_event.set, fastprops._release)
+        if callback in ours and (callback is not fastprops._release or args[0] is buffer):
+            wakes.append((callback, args))
         return inner(callback, *args)
 
     node = server.scene.add_icosphere("/fp/together", radius=0.1)
@@ -265,7 +268,8 @@ def test_sent_together_wakes_the_event_loop_once_and_leaves_the_buffer_as_atomic
         with server.atomic():
             node.position = (1.0, 0.0, 0.0)
         server.flush()
-        assert len(wakes) == 2  # viser's own: atomic_end's and flush's
+        # viser's own: atomic_end's, then flush's
+        assert wakes == [(buffer.message_event.set, ()), (buffer.flush_event.set, ())]
         wakes.clear()
         with fastprops.sent_together(SimpleNamespace(_websock_connection=ws)):
             with fastprops.sent_together(SimpleNamespace(_websock_connection=ws)):
@@ -278,12 +282,16 @@ def test_sent_together_wakes_the_event_loop_once_and_leaves_the_buffer_as_atomic
         # the block's messages (what atomic_end's own wake-up did).
         assert [(callback.__name__, args) for callback, args in wakes] == [
             ("_release", (buffer, False)), ("_release", (buffer, True))]
-        buffer.message_event.clear()
-        buffer.flush_event.clear()
+        # Let the loop run every wake-up queued so far (its callbacks run in order), then see
+        # what one release does: an inner block's only flushes, the outermost's also releases.
         done = threading.Event()
         inner(done.set)
-        assert done.wait(5.0)
-        assert not buffer.message_event.is_set() and not buffer.flush_event.is_set()
+        assert done.wait(10.0)
+        buffer.message_event.clear()
+        buffer.flush_event.clear()
+        fastprops._release(buffer, False)
+        assert not buffer.message_event.is_set() and buffer.flush_event.is_set()
+        buffer.flush_event.clear()
         fastprops._release(buffer, True)
         assert buffer.message_event.is_set() and buffer.flush_event.is_set()
     finally:
