@@ -104,15 +104,6 @@ def _math(fragment: str, plain: str) -> str:
     return f'<math aria-label="{esc(plain)}">{fragment}</math>'
 
 
-def _mn(text: str) -> str:
-    """A number formatted by :func:`format_float` (digits, signs, "×10", superscripts, "nan",
-    "∞": nothing to escape); a negative one as its own row, so that the minus is a prefix
-    sign (no operator spacing after a comma)."""
-    if text.startswith(("−", "-")):
-        return f"<mrow><mo>−</mo><mn>{text[1:]}</mn></mrow>"
-    return f"<mn>{text}</mn>"
-
-
 ROUND_OFF = 1e-12
 """Display only: a component below this fraction of its vector's largest is shown as 0
 (round-off such as 2.5×10⁻¹⁶ next to components of order 1)."""
@@ -130,21 +121,24 @@ def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) ->
 
 
 def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
-    """MathML row vector "(1, −1, 1)" of floats, with its plain text."""
+    """Row vector "(1, −1, 1)" of floats, as text in the formulas' fonts (``.k8-num`` in the
+    panel's style sheet). A tuple of decimals needs no MathML layout, and the text is its own
+    accessible name: a fifth of the bytes of ``<math aria-label>`` with an ``<mn>`` per
+    component, in every drag update."""
     texts = [format_float(x) for x in _display_values(values, scale)]
-    inner = "<mo>,</mo>".join(_mn(t) for t in texts)
-    return _math(f"<mo>(</mo>{inner}<mo>)</mo>", "(" + ", ".join(texts) + ")")
+    return '<span class="k8-num">(' + ", ".join(texts) + ")</span>"
 
 
 def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
+    """Matrix of floats as an HTML table in square brackets (``.k8-mat`` in the panel's style
+    sheet): its cells are the decimals' text, read by a screen reader as a table, without
+    MathML's ``<mtd><mn>`` per entry and an aria-label repeating every number."""
     m = np.asarray(rows, float)
     flat = [format_float(x) for x in _display_values(m.ravel(), scale)]
     width = m.shape[1] if m.ndim == 2 else len(flat)
-    texts = [flat[k:k + width] for k in range(0, len(flat), width)] if width else []
-    body = "".join("<mtr>" + "".join(f"<mtd>{_mn(t)}</mtd>" for t in row) + "</mtr>"
-                   for row in texts)
-    plain = "; ".join(", ".join(row) for row in texts)
-    return _math(f'<mrow><mo>[</mo><mtable>{body}</mtable><mo>]</mo></mrow>', plain)
+    body = "".join("<tr><td>" + "</td><td>".join(flat[k:k + width]) + "</td></tr>"
+                   for k in range(0, len(flat), width)) if width else ""
+    return f'<table class="k8-mat">{body}</table>'
 
 
 LONG_EXACT = 32

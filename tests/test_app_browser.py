@@ -43,14 +43,15 @@ def verdict(page: Any) -> str:
 
 
 def row_math(page: Any, header_start: str) -> list[str]:
-    """Plain text (aria-label) of every formula in the results row whose header starts so."""
+    """Plain text of every formula in the results row whose header starts so: a MathML
+    formula's aria-label, a vector of decimals' text (``.k8-num``)."""
     return page.evaluate(
         """start => {
             for (const tr of document.querySelectorAll('.k8-results tr')) {
                 const th = tr.querySelector('th');
                 if (th && th.innerText.trim().startsWith(start)) {
-                    return [...tr.querySelectorAll('td math')]
-                        .map(m => m.getAttribute('aria-label'));
+                    return [...tr.querySelectorAll('td math, td .k8-num')]
+                        .map(m => m.getAttribute('aria-label') ?? m.textContent);
                 }
             }
             return null;
@@ -318,14 +319,14 @@ def test_the_conditions_stay_open_while_the_data_change(browser: Any, server: Se
         session.load_preset("example-8.2.1a")
         assert session.wait_idle(20.0)
         title = "PᵀṖ + ṖᵀP, scaled (every entry must vanish)"
-        matrix = page.locator(".k8-results .conditions math").first
+        matrix = page.locator(".k8-results .conditions .k8-mat").first
         page.get_by_text(title, exact=True).click()
         matrix.wait_for(state="visible")
-        before = matrix.get_attribute("aria-label")
+        before = matrix.text_content()
         session.edit_field("velocities", 0, "1, 1, 0.5")
         assert session.wait_idle(20.0)
         page.wait_for_function(
-            "t => document.querySelector('.k8-results .conditions math')"
-            "?.getAttribute('aria-label') !== t", arg=before)
+            "t => document.querySelector('.k8-results .conditions .k8-mat')"
+            "?.textContent !== t", arg=before)
         time.sleep(0.5)  # the update rendered
         assert matrix.is_visible(), "the conditions were folded again by the update"

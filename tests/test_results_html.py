@@ -180,7 +180,29 @@ def test_exact_forms_from_the_worker_render_as_the_in_process_path_did(
             "ω̇, robust form<br>", 'ω̇, robust form <span class="fit-badge">best rigid fit'
             "</span><br>")
     expected = expected.replace('<h4>Notes</h4><ul class="warnings"></ul>', "")
+    # ... and a vector of decimals is its text in the formulas' fonts, not MathML.
+    expected = FLOAT_VECTOR_MATHML.sub(r'<span class="k8-num">\1</span>', expected)
+    # ... and a matrix of decimals an HTML table of their text.
+    expected = FLOAT_MATRIX_MATHML.sub(_as_table, expected)
     assert html == expected
+
+
+FLOAT_VECTOR_MATHML = re.compile(
+    r'<math aria-label="([^"]*)"><mo>\(</mo>'
+    r"(?:<mn>[^<]*</mn>|<mrow><mo>−</mo><mn>[^<]*</mn></mrow>|<mo>,</mo>)*<mo>\)</mo></math>")
+"""A vector of decimals as main rendered it at the snapshot (MathML with an <mn> each)."""
+FLOAT_MATRIX_MATHML = re.compile(
+    r'<math aria-label="[^"(][^"]*"><mrow><mo>\[</mo><mtable>(.*?)</mtable><mo>\]</mo></mrow>'
+    r"</math>")
+"""... and a matrix of decimals (its label has no parentheses, an exact column vector's has)."""
+
+
+def _as_table(match: re.Match[str]) -> str:
+    cells = re.sub(r"<mrow><mo>−</mo><mn>([^<]*)</mn></mrow>", r"<mn>−\1</mn>", match[1])
+    for mathml, html in (("<mtr>", "<tr>"), ("</mtr>", "</tr>"), ("<mtd><mn>", "<td>"),
+                         ("</mn></mtd>", "</td>")):
+        cells = cells.replace(mathml, html)
+    return f'<table class="k8-mat">{cells}</table>'
 
 
 RENAMED_SINCE_SNAPSHOT = (

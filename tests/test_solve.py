@@ -123,7 +123,7 @@ def test_given_html_lists_the_asked_data_as_asked() -> None:
     assert "1.155" not in html  # nor its decimals
     # Before a worker's layout arrives: the decimals, the same data asked for.
     plain = given_html(EX, EX.given)
-    assert plain.count("asked for") == 2 and "<mn>0.5774</mn>" in plain and "√" not in plain
+    assert plain.count("asked for") == 2 and "(0, 0.5774, 0.8165)" in plain and "√" not in plain
 
 
 def test_download_document_is_what_check_grades() -> None:
