@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from scenes import fastprops
 from scenes.results_html import esc
 from scenes.solve_html import (
     UNANSWERED,
@@ -60,8 +61,8 @@ class _PartWidgets:
     field: Any
     check: viser.GuiButtonHandle
     reveal: viser.GuiButtonHandle
-    feedback: viser.GuiHtmlHandle
-    solution: viser.GuiHtmlHandle
+    feedback: fastprops.LazyHtml
+    solution: fastprops.LazyHtml
     sent: dict[str, str]
     earned_html: str | None = None
     """The earned part's answer as last written (decimals until the typeset one comes)."""
@@ -139,8 +140,8 @@ class ExercisePanel:
         reveal = gui.add_button(f"Reveal ({part.label})", color="gray",
                                 hint="Show this part's answer and worked solution")
         reveal.on_click(self._reveal(part.label))
-        feedback = gui.add_html("")
-        solution = gui.add_html("")
+        feedback = fastprops.LazyHtml(gui, self.folder)
+        solution = fastprops.LazyHtml(gui, self.folder)
         self._handles += [question, field, check, reveal, feedback, solution]
         return _PartWidgets(part, question, field, check, reveal, feedback, solution, {})
 

@@ -11,7 +11,8 @@ same message. Other properties go through the public setters.
 The other shortcuts here are of the same kind, each measured under dragging clients: viser's
 echo of a dragged gizmo to the other clients of a one-client scene switched off
 (:func:`unsynced`), one wake-up of viser's event loop for an atomic block and its flush
-(:func:`sent_together`), type hints computed once per class, short element ids.
+(:func:`sent_together`), type hints computed once per class, short element ids, HTML elements
+made only once they have content (:class:`LazyHtml`).
 
 Pinned to viser 1.1.1 (``requirements.txt``): ``tests/test_fastprops.py`` checks that each
 function queues the same message and leaves the handle as the public setter does, so a viser
@@ -105,6 +106,60 @@ def set_content(handle: Any, html: str) -> None:
         raise RuntimeError(f"Cannot assign to 'content' on a removed {type(handle).__name__}.")
     impl.props.content = html
     handle._queue_update("content", html)
+
+
+class LazyHtml:
+    """An HTML element of the panel that is made only when it first has something to show.
+
+    An empty ``gui.add_html("")`` kept as a placeholder (an error line, a status line, a
+    part's feedback) costs each tab about 0.7 KB of server memory (viser's handle, props and
+    the message kept for it) and a message when the tab connects, and most placeholders stay
+    empty for a whole visit. This one takes its place among its siblings when it is made
+    (viser's next order number, as ``add_html`` would) and makes the element, in the
+    container ``within`` (the GUI's root when None), the first time its content is not
+    empty. After that it is an ordinary element, emptied rather than removed.
+    """
+
+    __slots__ = ("_gui", "_within", "order", "_handle", "_content")
+
+    def __init__(self, gui: Any, within: Any = None) -> None:
+        from viser._gui_api import _apply_default_order
+
+        self._gui = gui
+        self._within = within
+        self.order: float = _apply_default_order(None)
+        """Its place among its siblings (fixed when it is made: the element made later takes
+        it)."""
+        self._handle: Any = None
+        self._content = ""
+
+    @property
+    def handle(self) -> Any:
+        """viser's handle, None while nothing was shown."""
+        return self._handle
+
+    @property
+    def content(self) -> str:
+        return self._content
+
+    @content.setter
+    def content(self, html: str) -> None:
+        if html == self._content:
+            return
+        self._content = html
+        if self._handle is not None:
+            set_content(self._handle, html)
+        elif self._within is None:
+            self._handle = self._gui.add_html(html, order=self.order)
+        else:
+            with self._within:
+                self._handle = self._gui.add_html(html, order=self.order)
+
+    def remove(self) -> None:
+        if self._handle is not None:
+            self._handle.remove()
+            self._handle = None
+        self._content = ""
 
 
 def set_text(handle: Any, text: str) -> None:

@@ -71,15 +71,17 @@ def _from_user(event: Any) -> bool:
 class _Html:
     """An HTML element whose content is sent only when it changes."""
 
-    def __init__(self, gui: viser.GuiApi) -> None:
-        self.handle = gui.add_html("")
-        self.html = ""
+    def __init__(self, gui: viser.GuiApi, within: Any) -> None:
+        self.element = fastprops.LazyHtml(gui, within)
+
+    @property
+    def html(self) -> str:
+        return self.element.content
 
     def set(self, html: str) -> bool:
-        if html == self.html:
+        if html == self.element.content:
             return False
-        fastprops.set_content(self.handle, html)
-        self.html = html
+        self.element.content = html
         return True
 
 
@@ -109,10 +111,10 @@ class IdentitiesPanel:
                 "Show the identities live", initial_value=self.live_on,
                 hint="Both sides of each identity, computed again on every drag")
             self.live.on_update(self._on_live)
-            self.blocks = {key: _Html(gui) for key in KEYS}
+            self.blocks = {key: _Html(gui, self.folder) for key in KEYS}
             self._laid: dict[str, tuple[object, ...]] = {}
             """What each block was laid out for (the same numbers: not laid out again)."""
-            self.motion = _Html(gui)
+            self.motion = _Html(gui, self.folder)
             self.strain = gui.add_button(
                 STRAIN, hint="Adds S(pᵢ − c), S symmetric with tr(SR) = 0: lengths change, "
                              "tr(PṖᵀ) does not (Exercise 8.4: necessary, not sufficient)")
@@ -241,7 +243,7 @@ class WrenchPanel:
                 "Show D’s diagnosis live", initial_value=self.live_on,
                 hint="tr P, tr P² − tr² P, 1/cond D and both forms, on every change")
             self.live.on_update(self._on_live)
-            self.status = _Html(self.gui)
+            self.status = _Html(self.gui, self.folder)
 
     async def _on_live(self, event: Any) -> None:
         if _from_user(event):

@@ -77,14 +77,15 @@ def _from_user(event: Any) -> bool:
 class _Html:
     """An HTML element that is sent only when its text changes."""
 
-    def __init__(self, gui: viser.GuiApi, html: str = "") -> None:
-        self.handle = gui.add_html(html)
-        self.html = html
+    def __init__(self, gui: viser.GuiApi, within: Any) -> None:
+        self.element = fastprops.LazyHtml(gui, within)
+
+    @property
+    def html(self) -> str:
+        return self.element.content
 
     def show(self, html: str) -> None:
-        if html != self.html:
-            fastprops.set_content(self.handle, html)
-            self.html = html
+        self.element.content = html
 
 
 class LabPanel:
@@ -111,7 +112,7 @@ class LabPanel:
                 handle = gui.add_text(label, initial_value="", hint=hint)
                 handle.on_update(self._on_field(name))
                 self.motion_fields[name] = handle
-            self.forward_status = _Html(gui)
+            self.forward_status = _Html(gui, self.forward_folder)
         self._field_text: dict[str, str] = {k: "" for k in FORWARD_FIELDS}
         self._field_marked: dict[str, bool] = {}
         self._seen: dict[str, str] = {}
@@ -138,7 +139,7 @@ class LabPanel:
                                                   initial_value="P1")
             self.remove = gui.add_button("− Remove the point")
             self.remove.on_click(self._on_remove)
-            self.points_status = _Html(gui)
+            self.points_status = _Html(gui, self.points_folder)
         self._labels: tuple[str, ...] = ("P1",)
         # ---- the noise study
         self.noise_folder = gui.add_folder("Noise (least squares)", expand_by_default=False,
@@ -151,9 +152,9 @@ class LabPanel:
             self.seed = gui.add_number("Seed", initial_value=0, min=0, max=2**31 - 1, step=1,
                                        hint="The random draws: the same seed, the same trials")
             self.seed.on_update(self._on_seed)
-            self.noise_status = _Html(gui)
+            self.noise_status = _Html(gui, self.noise_folder)
             self.plot: viser.GuiUplotHandle | None = None
-            self.noise_words = _Html(gui)
+            self.noise_words = _Html(gui, self.noise_folder)
         self._visible: bool | None = None
 
     # ---- callbacks (viser's event loop: record and return) ------------------------------
@@ -270,7 +271,7 @@ class LabPanel:
                     ),
                     scales={"x": uplot.Scale(time=False)},
                     legend=uplot.Legend(show=True), aspect=1.6,
-                    order=self.noise_status.handle.order + 0.5)
+                    order=self.noise_status.element.order + 0.5)
         else:
             if not self.plot.visible:
                 self.plot.visible = True

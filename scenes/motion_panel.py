@@ -66,7 +66,7 @@ class MotionPanel:
             self.paths = gui.add_checkbox("Paths of the points", initial_value=True)
             self.paths.on_update(self._on_paths)
             self.status = gui.add_html(IDLE_HTML)
-            self.clock = gui.add_html("")
+            self.clock = fastprops.LazyHtml(gui, self.folder)
         self._status = IDLE_HTML
         self._clock = ""
         self.playing = False
@@ -111,7 +111,7 @@ class MotionPanel:
             fastprops.set_content(self.status, html)
             self._status = html
         if track is None and self._clock:
-            fastprops.set_content(self.clock, "")
+            self.clock.content = ""
             self._clock = ""
 
     def show_time(self, t: float, span: float, unit: str) -> None:
@@ -120,5 +120,5 @@ class MotionPanel:
         html = (f'<p class="k8-clock">t = {t:.3f}{u} '
                 f'<span class="k8-help">of {span:.4g}{u}</span></p>')
         if html != self._clock:
-            fastprops.set_content(self.clock, html)
+            self.clock.content = html
             self._clock = html

@@ -54,8 +54,9 @@ class Node:
         such as :func:`scenes.fastprops.assign`: values here are already exact-compared)."""
         self._handle: Any = None
         self._want: dict[str, Any] = {}
-        self._dirty: set[str] = set()
-        """Properties set since the last commit (only those are compared)."""
+        self._dirty: dict[str, Any] = {}
+        """Properties set since the last commit (only those are compared): the keys of a dict,
+        which empties back to 64 bytes where a set keeps 216 (a tab has dozens of nodes)."""
         self._sent: dict[str, Any] = {}
         self._show = False
         self._sent_show = False
@@ -142,7 +143,7 @@ class Node:
         """Remove the node from the browser (if it was ever created)."""
         handle, self._handle = self._handle, None
         self._sent = {}
-        self._dirty = set(self._want)
+        self._dirty = dict.fromkeys(self._want)
         self._sent_show = self._show = False
         if handle is not None:
             try:

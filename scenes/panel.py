@@ -160,7 +160,7 @@ class Panel:
         self.problem = gui.add_folder("Problem")
         with self.problem:
             self.about = gui.add_html("")
-        self.given = gui.add_html("")
+        self.given = fastprops.LazyHtml(gui)
         """Solve mode: the data the question gives (the data fields are not shown)."""
         self._given_html = ""
         self.reset = gui.add_button("Reset to preset")
@@ -178,7 +178,7 @@ class Panel:
         with self.display:
             self._add_display_toggles(callbacks, present)
         # Presentation mode's CSS (static/style.css) applies while this marker is in the page.
-        self.present_marker = gui.add_html("")
+        self.present_marker = fastprops.LazyHtml(gui)
         self.set_presentation(present)
         self.legend = gui.add_html(LEGEND_HTML)
         # The results: one HTML element per block of results_blocks(), created the first
@@ -207,12 +207,12 @@ class Panel:
                 hint="The chapter's computation for the data shown, step by step (computed "
                      "only while this is ticked)")
             self.derivation_toggle.on_update(self._on_derivation)
-            self.derivation = gui.add_html("")
+            self.derivation = fastprops.LazyHtml(gui, self.derivation_folder)
         self._derivation_html = ""
         self.data_folder = gui.add_folder("Data (editable)")
         with self.data_folder:
             self.data_help = gui.add_html(DATA_HELP_HTML)
-            self.errors = gui.add_html("")
+            self.errors = fastprops.LazyHtml(gui, self.data_folder)
         self.fields: dict[FieldKey, viser.GuiTextHandle] = {}
         self._field_labels: dict[FieldKey, str] = {}
         self._field_lock = threading.Lock()

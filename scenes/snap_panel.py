@@ -60,7 +60,7 @@ class SnapPanel:
             self.snap.on_click(self._on_snap)
             self.undo = gui.add_button(UNDO, visible=False)
             self.undo.on_click(self._on_undo)
-            self.status = gui.add_html("")
+            self.status = fastprops.LazyHtml(gui, self.folder)
         self._status = ""
         self._state: tuple[bool | None, bool] | None = None
 
@@ -97,5 +97,5 @@ class SnapPanel:
         else:
             html = INCOMPATIBLE_HTML if incompatible else RIGID_HTML
         if html != self._status:
-            fastprops.set_content(self.status, html)
+            self.status.content = html
             self._status = html

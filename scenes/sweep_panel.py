@@ -72,7 +72,7 @@ class SweepPanel:
                                         initial_value=0.0)
             self.angle.on_update(self._on_angle)
             self.plot: viser.GuiUplotHandle | None = None
-            self.status = gui.add_html("")
+            self.status = fastprops.LazyHtml(gui, self.folder)
         self._status = ""
         self._marks: tuple[Any, ...] | None = None
         self._sweep: FrameSweep | None = None
@@ -163,5 +163,5 @@ class SweepPanel:
 
     def _set_status(self, html: str) -> None:
         if html != self._status:
-            fastprops.set_content(self.status, html)
+            self.status.content = html
             self._status = html

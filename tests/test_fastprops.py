@@ -113,6 +113,34 @@ def test_html_content_queues_the_setters_message(server: viser.ViserServer) -> N
         b.remove()
 
 
+def test_a_lazy_html_sends_nothing_until_it_has_content_and_then_takes_its_reserved_place(
+        server: viser.ViserServer) -> None:
+    gui = server.gui
+    folder = gui.add_folder("lazy")
+    with folder:
+        before = gui.add_html("<p>before</p>")
+        lazy = fastprops.LazyHtml(gui, folder)
+        after = gui.add_html("<p>after</p>")
+    try:
+        assert before.order < lazy.order < after.order
+        assert recorded(server, lambda: setattr(lazy, "content", "")) == []
+        assert lazy.handle is None and lazy.content == ""
+        made = recorded(server, lambda: setattr(lazy, "content", "<p>now</p>"))
+        assert [type(m).__name__ for m in made] == ["GuiHtmlMessage"]
+        handle = lazy.handle
+        assert handle is not None and handle.content == "<p>now</p>"
+        assert handle.order == lazy.order
+        assert handle._impl.parent_container_id == folder._impl.uuid
+        updated = recorded(server, lambda: setattr(lazy, "content", ""))
+        assert [type(m).__name__ for m in updated] == ["GuiUpdateMessage"]
+        assert lazy.handle is handle and handle.content == "" and lazy.content == ""
+        assert recorded(server, lambda: setattr(lazy, "content", "")) == []  # unchanged
+        lazy.remove()
+        assert lazy.handle is None and handle._impl.removed
+    finally:
+        folder.remove()
+
+
 def test_text_value_queues_the_setters_message_without_running_callbacks(
         server: viser.ViserServer) -> None:
     a = server.gui.add_text("a", initial_value="1, 2, 3")

@@ -190,9 +190,10 @@ def test_view_and_panel_know_only_the_state_and_their_own_helpers() -> None:
     assert scenes["scenes.nodes"] == set()
     assert scenes["scenes.panel"] <= {"scenes.state", "scenes.results_html", "scenes.presets",
                                       "scenes.fastprops", "scenes.exercise_panel"}
-    # The exercise section of the panel: HTML helpers only (grading is the session's).
+    # The exercise section of the panel: HTML helpers and viser shortcuts (a part's feedback
+    # is a fastprops.LazyHtml) only: grading is the session's.
     assert scenes["scenes.exercise_panel"] <= {"scenes.results_html", "scenes.presets",
-                                               "scenes.solve_html"}
+                                               "scenes.solve_html", "scenes.fastprops"}
     assert scenes["scenes.solve_html"] <= {"scenes.results_html", "scenes.presets",
                                            "scenes.math_text"}
     assert scenes["scenes.state"] <= {"scenes.presets"}, scenes["scenes.state"]

@@ -71,6 +71,9 @@ def test_a_frame_is_one_pose_of_the_copy_and_the_clock(session: Session, acceler
     click(s.motion_panel.play, s)
     assert s.player is not None and s.player.track.varying == accelerations
     _TICKER.remove(s)  # drive the frames by hand
+    s.player._since -= 0.5  # type: ignore[union-attr]
+    s._tick()  # the first frame makes the clock's element (fastprops.LazyHtml); the next ones:
+    assert s.wait_idle() and s.motion_panel.clock.handle is not None
     sent: list[object] = []
     ws = s.client.server._websock_server  # type: ignore[attr-defined]
     queue = ws.queue_message
