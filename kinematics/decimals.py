@@ -7,8 +7,9 @@ Plain Python (no sympy): the server formats every decimal it shows with :func:`f
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
-__all__ = ["MINUS", "format_float"]
+__all__ = ["MINUS", "ROUND_OFF", "format_float", "format_typable", "without_round_off"]
 
 MINUS = "\u2212"
 """The real minus sign, as the book prints it."""
@@ -33,3 +34,33 @@ def format_float(x: float, digits: int = 4) -> str:
         mantissa, exp = s.split("e")
         s = f"{mantissa}×10{str(int(exp)).translate(_SUPERSCRIPTS)}"
     return s.replace("-", MINUS)
+
+
+def format_typable(x: float, digits: int = 4) -> str:
+    """``x`` as a data field shows it: :func:`format_float`'s digits in text that the fields'
+    parser reads back (an ASCII minus, and ``1.235e4`` / ``-1.5e-5`` where the panel writes
+    ``1.235×10⁴``): a student may edit one component and keep the others as they are."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    s = f"{x:.{max(1, int(digits))}g}"
+    if "e" in s:
+        mantissa, exp = s.split("e")
+        s = f"{mantissa}e{int(exp)}"
+    return s
+
+
+ROUND_OFF = 1e-12
+"""A component below this fraction of its vector's largest is round-off (such as 2.5×10⁻¹⁶
+next to components of order 1, or a dragged point's −1.4×10⁻⁴⁷): it is shown as 0."""
+
+
+def without_round_off(values: Iterable[float], scale: float = 0.0) -> list[float]:
+    """``values`` as floats, those below :data:`ROUND_OFF` of the largest (or of ``scale``,
+    the problem's own size of this quantity, so that a vector that is round-off as a whole,
+    P₀′ ≈ 10⁻¹⁷ on a unit cube, is 0 too) replaced by 0 (display only)."""
+    arr = values.tolist() if hasattr(values, "tolist") else [float(x) for x in values]
+    big = max((abs(x) for x in arr if math.isfinite(x)), default=0.0)
+    scale = float(scale)
+    big = max(big, scale if math.isfinite(scale) else 0.0)
+    return [0.0 if abs(x) <= ROUND_OFF * big else float(x) for x in arr]

@@ -17,14 +17,13 @@ changed (:data:`BLOCK_KEYS` orders them); :func:`results_html` joins them into o
 from __future__ import annotations
 
 import html
-import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import Analysis, Compatibility, Note, NoteCode, TraceForm, WrenchAnalysis
-from kinematics.decimals import format_float
+from kinematics.decimals import format_float, without_round_off
 
 if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
@@ -104,28 +103,12 @@ def _math(fragment: str, plain: str) -> str:
     return f'<math aria-label="{esc(plain)}">{fragment}</math>'
 
 
-ROUND_OFF = 1e-12
-"""Display only: a component below this fraction of its vector's largest is shown as 0
-(round-off such as 2.5×10⁻¹⁶ next to components of order 1)."""
-
-
-def _display_values(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> list[float]:
-    """``scale``: the problem's own size of this quantity (e.g. the points' spread for a
-    length), so that a vector that is round-off as a whole (P₀′ ≈ 10⁻¹⁷ on a unit cube)
-    shows as 0 too."""
-    arr = values.tolist() if isinstance(values, np.ndarray) else [float(x) for x in values]
-    big = max((abs(x) for x in arr if math.isfinite(x)), default=0.0)
-    scale = float(scale)
-    big = max(big, scale if math.isfinite(scale) else 0.0)
-    return [0.0 if abs(x) <= ROUND_OFF * big else float(x) for x in arr]
-
-
 def float_vector(values: Sequence[float] | np.ndarray, scale: float = 0.0) -> str:
     """Row vector "(1, −1, 1)" of floats, as text in the formulas' fonts (``.k8-num`` in the
     panel's style sheet). A tuple of decimals needs no MathML layout, and the text is its own
     accessible name: a fifth of the bytes of ``<math aria-label>`` with an ``<mn>`` per
     component, in every drag update."""
-    texts = [format_float(x) for x in _display_values(values, scale)]
+    texts = [format_float(x) for x in without_round_off(values, scale)]
     return '<span class="k8-num">(' + ", ".join(texts) + ")</span>"
 
 
@@ -134,7 +117,7 @@ def float_matrix(rows: np.ndarray, scale: float = 0.0) -> str:
     sheet): its cells are the decimals' text, read by a screen reader as a table, without
     MathML's ``<mtd><mn>`` per entry and an aria-label repeating every number."""
     m = np.asarray(rows, float)
-    flat = [format_float(x) for x in _display_values(m.ravel(), scale)]
+    flat = [format_float(x) for x in without_round_off(m.ravel(), scale)]
     width = m.shape[1] if m.ndim == 2 else len(flat)
     body = "".join("<tr><td>" + "</td><td>".join(flat[k:k + width]) + "</td></tr>"
                    for k in range(0, len(flat), width)) if width else ""
@@ -156,7 +139,7 @@ def exact_math(value: ExactValue) -> str:
 
 def number(x: float, scale: float = 0.0) -> str:
     """A float; 0 when it is round-off next to the problem's ``scale`` of that quantity."""
-    return esc(format_float(_display_values([x], scale)[0]))
+    return esc(format_float(without_round_off([x], scale)[0]))
 
 
 def _unit(text: str) -> str:
@@ -202,7 +185,7 @@ class Units:
 
 class Magnitudes:
     """The problem's own size of each kind of quantity, from its data (display only: a
-    value below :data:`ROUND_OFF` of it is round-off and is shown as 0)."""
+    value below :data:`~kinematics.decimals.ROUND_OFF` of it is round-off and is shown as 0)."""
 
     def __init__(self, state: State) -> None:
         def largest(kind: str) -> float:
@@ -254,7 +237,7 @@ def vector_html(values: np.ndarray | None, exact: ExactValue | None = None,
     if exact is None:
         return float_vector(values, scale)
     approx = list(exact.decimals)  # the exact value's decimals, not round-off
-    plain = "(" + ", ".join(format_float(x) for x in _display_values(approx)) + ")"
+    plain = "(" + ", ".join(format_float(x) for x in without_round_off(approx)) + ")"
     if exact.text == plain:
         return exact_math(exact)  # integers: the decimals would say the same
     return exact_math(exact) + f' <span class="approx">≈ {float_vector(approx)}</span>'

@@ -20,7 +20,7 @@ import numpy as np
 
 from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
 from kinematics.bodyset import slowest
-from kinematics.decimals import format_float
+from kinematics.decimals import format_typable, without_round_off
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.grammar_float import read_vector_text
 
@@ -43,8 +43,11 @@ FieldKey = tuple[str, int]
 
 
 def format_vector(values: np.ndarray) -> str:
-    """Text for a vector that has no exact form (after a drag): ``"0.7071, 0, -0.5"``."""
-    return ", ".join(format_float(float(x)).replace("−", "-") for x in values)
+    """Text for a vector that has no exact form (after a drag): ``"0.7071, 0, -0.5"``, that
+    the field reads back (:func:`~kinematics.decimals.format_typable`), a component that is
+    round-off beside the others written 0 (a point dragged along y keeps z = 0, not
+    −1.4e−47)."""
+    return ", ".join(format_typable(x) for x in without_round_off(values))
 
 
 # ----------------------------------------------------------------------------- state

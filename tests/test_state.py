@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from kinematics.errors import ExpressionError
 from scenes.exact_worker import compute_forms
@@ -17,6 +19,7 @@ from scenes.state import (
     VectorEntry,
     compute,
     exact_key,
+    format_vector,
     read_entry,
     state_from_preset,
 )
@@ -124,3 +127,29 @@ def test_frame_is_plain_data_of_one_render() -> None:
     assert frame.state is state and frame.exact is None and not frame.exact_pending
     assert dict(frame.errors) == {} and frame.dragging is None
     assert isinstance(frame.results, Results)
+
+
+def test_a_dragged_point_s_text_reads_back_with_its_round_off_as_zero() -> None:
+    """A point dragged along y showed z = −1.39×10⁻⁴⁷ in its field, which the field itself
+    refused when the student then edited y (found by a reviewer): the text is now what the
+    parser reads, and the round-off is 0."""
+    text = format_vector(np.array([0.0, 1.27, -1.39e-47]))
+    assert text == "0, 1.27, 0"
+    assert np.array_equal(read_entry(text, "p2").values, [0.0, 1.27, 0.0])
+    big = format_vector(np.array([12345.678, -0.000015, 2.0e-30]))
+    assert big == "1.235e4, -1.5e-5, 0"
+    assert np.allclose(read_entry(big, "p2").values, [12350.0, -1.5e-5, 0.0])
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(min_value=-1e30, max_value=1e30, allow_nan=False,
+                          allow_subnormal=True), min_size=3, max_size=3))
+def test_every_dragged_vector_s_text_reads_back_to_its_four_digits(values: list[float]) -> None:
+    v = np.array(values)
+    back = read_entry(format_vector(v), "ṗ1").values
+    big = float(np.max(np.abs(v)))
+    for x, y in zip(v, back, strict=True):
+        if abs(x) <= 1e-12 * big:
+            assert y == 0.0
+        else:
+            assert abs(y - x) <= 5e-4 * abs(x), (x, y)
