@@ -54,6 +54,17 @@ _HINTS = {
     "trace_singular": "Compute tr P and tr P² − tr²P: D is singular when either vanishes "
                       "(8.12).",
 }
+"""After a wrong reply about data that are NOT compatible (the student found no failing
+condition)."""
+_HINTS_COMPATIBLE = {
+    "velocities": "Compute the six entries of PᵀṖ + ṖᵀP (8.15) again, with the points and "
+                  "velocities taken relative to the centroid: one slip is enough to make an "
+                  "entry look nonzero.",
+    "accelerations": "Compute the six entries of P̈ᵀP + 2ṖᵀṖ + PᵀP̈ (8.28) again, with "
+                     "every vector taken relative to the centroid, and the 2ṖᵀṖ term in.",
+}
+"""After a wrong reply about data that ARE compatible (the student found a condition that
+seemed to fail)."""
 
 
 @dataclass(frozen=True)
@@ -193,7 +204,8 @@ def _yes_no(preset: Preset, part: Part, f: Facts, earned: Collection[str]) -> Ye
                        and p.answer in ("compatible", "incompatible")), None)
         if other_reply != reply and (source is None or source in earned):
             alternatives.append((f"the {other}", other_reply))
-    return YesNoKey(reply, f"the {of}", tuple(alternatives), _HINTS[of])
+    hints = _HINTS_COMPATIBLE if verdicts.get(of) else _HINTS
+    return YesNoKey(reply, f"the {of}", tuple(alternatives), hints[of])
 
 
 # ----------------------------------------------------------------------------- vectors

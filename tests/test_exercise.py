@@ -215,3 +215,18 @@ def test_distance_to_the_body_is_zero_inside_and_the_gap_outside() -> None:
                          np.array([[0.5, 0.5, 0.5], [0.5, 0.5, 2.0], [2.0, 2.0, 0.5], [1, 1, 1]]))
     assert d[0] == 0.0 and math.isclose(d[1], 1.0) and math.isclose(d[2], S2)
     assert d[3] <= 1e-12
+
+
+@pytest.mark.parametrize("preset_id, wrong, says, not_says", [
+    # Rigid data, "no": the student thought a condition fails (a reviewer found the hint for
+    # the opposite mistake here: "not only the three on the diagonal").
+    ("exercise-8.2", "no", "again", "diagonal"),
+    ("example-8.2.1c", "no", "again", "diagonal"),
+    ("exercise-8.7", "no", "2ṖᵀṖ", "Check the six"),
+    # Non-rigid data, "yes": the student checked too few conditions.
+    ("example-8.2.1a", "yes", "not only the three on the diagonal", "again"),
+])
+def test_a_wrong_compatibility_reply_gets_the_hint_for_its_own_mistake(
+        preset_id: str, wrong: str, says: str, not_says: str) -> None:
+    g = grade_part(PRESETS[preset_id], "a", wrong)
+    assert not g.correct and says in g.message and not_says not in g.message, g.message
