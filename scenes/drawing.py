@@ -136,6 +136,23 @@ def dashes(a: np.ndarray, b: np.ndarray, count: int = 9, duty: float = 0.55) -> 
     return a + t * (np.asarray(b, float) - a)
 
 
+def beside(a: np.ndarray, b: np.ndarray, toward: np.ndarray,
+           gap: float) -> tuple[np.ndarray, np.ndarray]:
+    """The segment ``a``–``b`` moved by ``gap`` across itself, toward the point ``toward``
+    (not moved when that point is on its line): a line drawn beside an arrow that runs
+    along the same segment instead of hiding it (drawing geometry)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    w = np.asarray(toward, float) - a
+    dd = float(d @ d)
+    across = w - (float(w @ d) / dd) * d if dd > 0.0 else np.zeros(3)
+    n = float(np.linalg.norm(across))
+    if n <= 1e-9 * max(dd ** 0.5, float(np.linalg.norm(w))):
+        return a, b
+    shift = (gap / n) * across
+    return a + shift, b + shift
+
+
 @functools.lru_cache(maxsize=8)
 def _dash_ends(count: int, duty: float) -> np.ndarray:
     """Where the dashes of :func:`dashes` start and end, as fractions of the way."""

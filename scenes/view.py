@@ -56,6 +56,7 @@ from scenes.drawing import (
     Color,
     Scales,
     arrow_style,
+    beside,
     dashes,
     feature_edges,
     fit_scales,
@@ -359,8 +360,11 @@ class View:
                                           anchor="top-right", scale=0.9)
 
         # The live diagnosis of incompatible data: dashed lines between the disagreeing
-        # points (one node for all of them) and a label on each.
-        self.pair_lines = self._lines(f"{root}_pairs", VERMILLION, 0.02 * t * L)
+        # points (one node for all of them) and a label on each. Thinner than an arrow's
+        # shaft and set beside the segment (toward the centroid): a velocity along the
+        # segment (ṗ1 along P1P2 in Example 8.2.1 (a)) stays in sight.
+        self.pair_lines = self._lines(f"{root}_pairs", VERMILLION, 0.008 * t * L)
+        self._pair_gap = 0.025 * t * L
         self.pair_labels = {
             (i, j): self._label(f"{root}_pair_label{i}_{j}", "", anchor="center-center")
             for i in range(state.n) for j in range(i + 1, state.n)}
@@ -684,9 +688,12 @@ class View:
         self._vector_ends = self.arrows.ends()  # before the ISA's arrows join the batch
 
         dash_sets = []
+        centre: np.ndarray | None = None  # the dashes are set toward it
         for (i, j), label in self.pair_labels.items():
             if (i, j) in bad_pairs or (i, j) in acc_bad_pairs:
-                dash_sets.append(dashes(pts[i], pts[j]))
+                if centre is None:
+                    centre = pts.mean(axis=0)
+                dash_sets.append(dashes(*beside(pts[i], pts[j], centre, self._pair_gap)))
                 what = "disagree" if (i, j) in bad_pairs else "accelerations disagree"
                 label.show(text=f"✖ {state.labels[i]}–{state.labels[j]} {what}",
                            position=vec3(0.5 * (pts[i] + pts[j]) + np.array([0, 0, 0.04 * L])))

@@ -437,3 +437,31 @@ def test_derivation_is_computed_only_while_shown(server: viser.ViserServer,
         assert s.wait_idle()
         html = s.panel.derivation.content
         assert 'data-step="robust"' in html and 'data-step="screw_axis"' not in html
+
+
+def test_a_disagreeing_pair_s_dashes_run_beside_a_velocity_along_the_pair(
+        server: viser.ViserServer) -> None:
+    """Example 8.2.1 (b): ṗ1 runs along P1P2. The pair's dashes ran on that line, as thick as
+    the arrow's shaft and in its colour, and hid it (found by a reviewer). They run beside
+    it now, parallel to P1P2 and toward the centroid, the same way along it."""
+    with make_session(server, "example-8.2.1b") as s:
+        a = s.results.analysis
+        bad = sorted((pc.i, pc.j) for pc in a.velocity.mismatched_pairs)
+        assert (0, 1) in bad
+        pts = s.state.points()
+        v1 = s.state.array("velocities")[0]
+        e = (pts[1] - pts[0]) / np.linalg.norm(pts[1] - pts[0])
+        assert np.linalg.norm(np.cross(v1, e)) < 1e-12  # ṗ1 along P1P2
+        k = bad.index((0, 1))
+        ends = np.asarray(s.view.pair_lines.get("points"), float)[9 * k:9 * k + 9]
+        rel = ends.reshape(-1, 3) - pts[0]
+        along = rel @ e
+        across = rel - np.outer(along, e)
+        gaps = np.linalg.norm(across, axis=1)
+        L = s.view.scales.size
+        assert np.ptp(gaps) < 1e-6 * L and gaps[0] > 0.01 * L  # parallel, and off the line
+        centre = pts.mean(axis=0) - pts[0]
+        to_centre = centre - (centre @ e) * e
+        assert across[0] @ to_centre > 0  # toward the inside of the body
+        assert along.min() >= -1e-6 * L and along.max() <= np.linalg.norm(pts[1] - pts[0]) * (
+            1 + 1e-6)
