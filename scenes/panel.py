@@ -87,7 +87,7 @@ class PanelCallbacks:
     drag_mode_chosen: Callable[[str], object]
     """What the handles move: "velocities" (or "moments"), "points", "accelerations"."""
     show_accelerations: Callable[[bool], object]
-    """The "Show p̈, ω̇" checkbox."""
+    """The "Draw p̈, ω̇" checkbox."""
     field_edited: Callable[[str, int, str], object]
     """(kind, point index, the field's whole text) after the student edited a data field."""
     presentation: Callable[[bool], object] | None = None
@@ -171,7 +171,9 @@ class Panel:
         self.drag = gui.add_dropdown("Drag", options=("velocities", "points"),
                                      initial_value="velocities")
         self.drag.on_update(self._on_drag)
-        self.show_acc = gui.add_checkbox("Show p̈, ω̇", initial_value=False)
+        # The scene's arrows only ("Draw": the results list ω̇ either way; a reviewer read
+        # "Show" as the panel's too). No hint, as for "Drag" above.
+        self.show_acc = gui.add_checkbox("Draw p̈, ω̇", initial_value=False)
         self.show_acc.on_update(self._on_show_acc)
         # Display toggles, folded (secondary: the results stay above the fold at 1280×720).
         self.display = gui.add_folder("Display", expand_by_default=present)
