@@ -33,6 +33,23 @@ def _key(value: Any) -> Any:
     return value
 
 
+class Maker:
+    """``add(name, **style, **props)``: how a node is created, its name and fixed style bound
+    as :func:`functools.partial` binds them, but with the ``style`` dict shared by every node
+    of that style (a partial holds a dict of its own; a tab has dozens of labels)."""
+
+    __slots__ = ("add", "name", "style")
+
+    def __init__(self, add: Callable[..., Any], name: str, style: dict[str, Any]) -> None:
+        self.add = add
+        self.name = name
+        self.style = style
+        """Not copied: not to be changed after it is given."""
+
+    def __call__(self, **props: Any) -> Any:
+        return self.add(self.name, **self.style, **props)
+
+
 class Node:
     """One scene node, sent lazily and by difference.
 

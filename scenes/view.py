@@ -78,7 +78,7 @@ from scenes.labels import (
     label_size,
     layout_labels,
 )
-from scenes.nodes import ArrowBatch, Node, Vec3, vec3
+from scenes.nodes import ArrowBatch, Maker, Node, Vec3, vec3
 
 if TYPE_CHECKING:
     import trimesh
@@ -159,6 +159,9 @@ class View:
     def __init__(self, client: viser.ClientHandle, on_gizmo: GizmoCallback) -> None:
         self.client = client
         self.scene = client.scene
+        self._add_label = client.scene.add_label
+        self._label_styles: dict[float, dict[str, Any]] = {}
+        """One style dict per label size, shared by the labels' :class:`Maker`s."""
         self.on_gizmo = on_gizmo
         self.scales: Scales | None = None
         self.projection: Projection | None = None
@@ -235,8 +238,10 @@ class View:
     def _label(self, name: str, text: str, *, anchor: Anchor = "bottom-left",
                scale: float = 1.0, keep: bool = True) -> Node:
         scale = label_scale(scale, self.present)
-        node = Node(partial(self.scene.add_label, name, font_screen_scale=scale), scale=scale,
-                    assign=fastprops.assign)
+        style = self._label_styles.get(scale)
+        if style is None:
+            style = self._label_styles[scale] = {"font_screen_scale": scale}
+        node = Node(Maker(self._add_label, name, style), scale=scale, assign=fastprops.assign)
         node.set(text=text, anchor=anchor)
         self.labels.append(node)
         return self._keep(node) if keep else node
