@@ -373,7 +373,7 @@ def motion_blocks(a: Analysis, state: State, units: Units, exact: ExactForms | N
                              f'<table class="results">{"".join(rows)}</table>'))
         out.append(("min_speed", min_speed_html(a.min_speed_set, units, mag.length,
                                                 state.labels, exact, mag.speed,
-                                                screw_waiting)))
+                                                screw_waiting, fit=fit)))
 
     out.append(("acceleration", compatibility_html(a.acceleration, "Accelerations",
                                                    "P̈ᵀP + 2ṖᵀṖ + PᵀP̈")))
@@ -442,10 +442,10 @@ def _slowest_exact(ms: MinSpeedSet, exact: ExactForms | None) -> ExactValue | No
 
 def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0,
                    labels: Sequence[str] = (), exact: ExactForms | None = None,
-                   speed_scale: float = 0.0, pending: bool = False) -> str:
+                   speed_scale: float = 0.0, pending: bool = False, fit: bool = False) -> str:
     """Which points of the body are slowest, which element of the body they are (worded from
     the typed :class:`~kinematics.bodyset.BodyElement`) and the body's minimum speed, exact
-    when the worker gave it."""
+    when the worker gave it; ``fit``: of the best rigid fit (badged as ω and the ISA are)."""
     if ms is None:
         return ""
     pts = np.asarray(ms.points, float)
@@ -484,7 +484,8 @@ def min_speed_html(ms: MinSpeedSet | None, units: Units, length: float = 0.0,
         value = scalar_html(ms.speed, _slowest_exact(ms, exact), speed_scale)
         speed = (f'<br><b>Minimum speed of the body:</b> {value}{_unit(units.velocity)}'
                  f'{_updating(pending)}')
-    return f'<p class="minset"><b>Points of minimum speed:</b> {text}{speed}</p>'
+    badge = ' <span class="fit-badge">best rigid fit</span>' if fit else ""
+    return f'<p class="minset"><b>Points of minimum speed:</b>{badge} {text}{speed}</p>'
 
 
 def conditions_html(comp: Compatibility | None) -> str:

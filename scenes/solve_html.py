@@ -75,21 +75,24 @@ def feedback_html(part: Part, pp: PartProgress) -> str:
                    f'aria-hidden="true">⚠</span> <b>Cannot read this answer:</b> '
                    f"{esc(pp.error.message)}</div>")
     g = pp.grade
+    # Beside a reading error, the verdict is that of an earlier answer: it says so (a
+    # reviewer took "✖ Not right yet" under "⚠ Cannot read" for a verdict on the new text).
+    last = "<i>your last readable answer:</i> " if pp.error is not None else ""
     if g is not None:
         if g.verdict is Verdict.UNGRADED:
-            out.append('<div class="verdict info" role="status"><span class="icon" '
-                       'aria-hidden="true">✎</span> <b>Noted (not graded)</b> — compare '
-                       "with the model explanation.</div>")
+            out.append(f'<div class="verdict info" role="status"><span class="icon" '
+                       f'aria-hidden="true">✎</span> {last}<b>Noted (not graded)</b> — '
+                       "compare with the model explanation.</div>")
         elif g.correct and pp.shown_first:
-            out.append('<div class="verdict ok" role="status"><span class="icon" '
-                       'aria-hidden="true">✔</span> <b>Correct</b> — after the answer was '
-                       "shown, so it is not counted in the score.</div>")
+            out.append(f'<div class="verdict ok" role="status"><span class="icon" '
+                       f'aria-hidden="true">✔</span> {last}<b>Correct</b> — after the answer '
+                       "was shown, so it is not counted in the score.</div>")
         elif g.correct:
-            out.append('<div class="verdict ok" role="status"><span class="icon" '
-                       'aria-hidden="true">✔</span> <b>Correct.</b></div>')
+            out.append(f'<div class="verdict ok" role="status"><span class="icon" '
+                       f'aria-hidden="true">✔</span> {last}<b>Correct.</b></div>')
         else:
             out.append(f'<div class="verdict bad" role="status"><span class="icon" '
-                       f'aria-hidden="true">✖</span> <b>Not right yet:</b> '
+                       f'aria-hidden="true">✖</span> {last}<b>Not right yet:</b> '
                        f"{esc(g.message)}</div>")
     if pp.attempts:
         s = "" if pp.attempts == 1 else "s"

@@ -465,3 +465,16 @@ def test_a_disagreeing_pair_s_dashes_run_beside_a_velocity_along_the_pair(
         assert across[0] @ to_centre > 0  # toward the inside of the body
         assert along.min() >= -1e-6 * L and along.max() <= np.linalg.norm(pts[1] - pts[0]) * (
             1 + 1e-6)
+
+
+@pytest.mark.parametrize("preset_id, fit", [("example-8.2.1b", True), ("example-8.2.1c", False)])
+def test_the_slowest_points_of_non_rigid_data_are_badged_as_the_fit_they_are(
+        server: viser.ViserServer, preset_id: str, fit: bool) -> None:
+    """They are computed from the best rigid fit's ISA, as ω and the ISA are, whose headings
+    say so (a reviewer missed it on the slowest points' line)."""
+    with make_session(server, preset_id) as s:
+        html = s.panel.results_html()
+        assert "Points of minimum speed:" in html
+        badged = 'Points of minimum speed:</b> <span class="fit-badge">best rigid fit</span>'
+        assert (badged in html) is fit
+        assert s.results.analysis.omega_is_fit is fit

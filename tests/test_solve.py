@@ -36,6 +36,7 @@ def test_a_wrong_answer_counts_an_attempt_and_earns_nothing() -> None:
     assert a.progress["a"].attempts == 1 and a.earned() == set()
     html = feedback_html(EX.part("a"), a.progress["a"])
     assert "✖" in html and "Not right yet" in html and "1 attempt" in html
+    assert "last readable" not in html
     assert "1, 0, 0" not in html and "(1, 0, 0)" not in html
 
 
@@ -49,6 +50,9 @@ def test_unreadable_answer_is_an_error_and_the_last_grade_stays() -> None:
     assert pp.response == "1, 0, 1"  # what "Download my answers" saves
     html = feedback_html(EX.part("a"), pp)
     assert "⚠" in html and "Component 3 is empty" in html and "Not right yet" in html
+    # ... and says that this verdict is of the earlier answer, not of the unreadable one.
+    assert html.index("Cannot read") < html.index("your last readable answer") < html.index(
+        "Not right yet")
 
 
 def test_right_answer_earns_the_part_and_its_datum() -> None:
