@@ -177,12 +177,14 @@ def test_before_the_typeset_answers_arrive_the_decimals_are_shown(
     monkeypatch.setattr(exact_jobs, "request", lambda key, deliver, *, owner: None)
     with make_session(server, "exercise-8.1") as s:
         assert s.typeset is None
-        assert "<mn>0.5774</mn>" in s.panel._given_html and "√" not in s.panel._given_html
+        given = s.panel._given_html
+        assert '<span class="k8-num">(0, 0.5774, 0.8165)</span>' in given and "√" not in given
         s.reveal_part("d")
         assert s.wait_idle()
         d = s.panel.exercise._parts["d"].solution.content
         answer, _, solution = d.partition('<div class="k8-solution">')
-        assert "<mn>0.9428</mn>" in answer and "√" not in answer  # sympy's layout: not yet
+        assert '<span class="k8-num">(−0.9428, 0, −1.155)</span>' in answer  # decimals
+        assert "√" not in answer  # sympy's layout: not yet
         assert solution and "Worked solution" in solution  # the file's text, no sympy
     assert no_sympy_here == []
 
