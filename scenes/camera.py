@@ -25,6 +25,20 @@ body seen from 1.5 sizes away look badly distorted: a cube's 45° face angle see
 PANEL_PX = 384.0
 PANEL_PX_PRESENT = 640.0
 """Width of the floating control panel (normal, presentation mode), px."""
+PRESENT_PANEL_MIN_PX = 420.0
+PRESENT_PANEL_FRACTION = 0.38
+"""Presentation mode on a narrow screen: the panel is at most this fraction of the width
+(but not under :data:`PRESENT_PANEL_MIN_PX`): at 1280 px it took half the screen, and the
+scene's labels, at a projector's size, piled up in the other half."""
+
+
+def panel_px(width: float, present: bool) -> float:
+    """The width of the panel on a screen ``width`` CSS px wide (the session sets it so)."""
+    if not present:
+        return PANEL_PX
+    return min(PANEL_PX_PRESENT, max(PRESENT_PANEL_MIN_PX, PRESENT_PANEL_FRACTION * width))
+
+
 PANEL_GAP_PX = 24.0
 """The panel floats this far from the screen's right edge (and a little room beside it)."""
 UP = np.array([0.0, 0.0, 1.0])
@@ -119,13 +133,16 @@ def angle_distortion(points: np.ndarray, views: np.ndarray) -> np.ndarray:
 
 
 def view_direction(points: np.ndarray, omega: np.ndarray | None,
-                   omega_dot: np.ndarray | None = None) -> np.ndarray:
+                   omega_dot: np.ndarray | None = None,
+                   named: np.ndarray | None = None) -> np.ndarray:
     """The direction (from the target to the eye, z up) the preset is seen from.
 
     Scores every candidate: the points' plane facing the camera (within 30° of its normal is
     best) and the angles between the points seen near their true size, ω (hence the screw
-    axis) and ω̇ across the line of sight, oblique to the frame's axes (boxes look solid), a
-    view from above, the usual front-right view as the tie-breaker.
+    axis) and ω̇ across the line of sight, no two of the points and the ``named`` body
+    points (P4, a midpoint) seen on top of each other (:func:`seen_apart`), oblique to the
+    frame's axes (boxes look solid), a view from above, the usual front-right view as the
+    tie-breaker.
     """
     views = candidate_views()
     score = 0.25 * (views @ DEFAULT_VIEW)
@@ -143,7 +160,31 @@ def view_direction(points: np.ndarray, omega: np.ndarray | None,
         if size > 0 and math.isfinite(size):
             across = np.linalg.norm(np.cross(views, w / size), axis=1)
             score += weight * np.minimum(across, ACROSS)
+    if named is not None and len(named):
+        everything = np.concatenate([np.asarray(points, float).reshape(-1, 3),
+                                     np.asarray(named, float).reshape(-1, 3)])
+        score -= 1.0 * (1.0 - np.minimum(seen_apart(everything, views), APART) / APART)
     return np.asarray(views[int(np.argmax(score))])
+
+
+APART = 0.25
+"""Two named points are seen well apart when their distance across the line of sight is at
+least this fraction of the points' spread (Exercise 8.1 in Solve mode opened with P4 seen on
+P3, the tetrahedron flat)."""
+
+
+def seen_apart(points: np.ndarray, views: np.ndarray) -> np.ndarray:
+    """For each view direction, the smallest distance between two of ``points`` across the
+    line of sight (parallel projection), as a fraction of the points' largest distance."""
+    pts = np.asarray(points, float)
+    i, j = np.triu_indices(len(pts), 1)
+    d = pts[j] - pts[i]                                           # (pairs, 3)
+    spread = float(np.sqrt(np.max(np.sum(d * d, axis=1)))) if len(d) else 0.0
+    if spread == 0.0:
+        return np.ones(len(views))
+    along = views @ d.T                                           # (views, pairs)
+    across = np.sqrt(np.maximum(np.sum(d * d, axis=1)[None, :] - along ** 2, 0.0))
+    return np.asarray(across.min(axis=1) / spread)
 
 
 def basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -181,6 +181,7 @@ class Panel:
             self._add_display_toggles(callbacks, present)
         # Presentation mode's CSS (static/style.css) applies while this marker is in the page.
         self.present_marker = fastprops.LazyHtml(gui)
+        self._width_sent: float | None = None
         self.set_presentation(present)
         self.legend = gui.add_html(LEGEND_HTML)
         # The results: one HTML element per block of results_blocks(), created the first
@@ -315,12 +316,22 @@ class Panel:
         low = float(self.results._impl.props.order)
         return low + fraction * (float(self.exercise_folder._impl.props.order) - low)
 
-    def set_presentation(self, on: bool) -> None:
-        """Presentation mode's panel: its CSS on (or off) and a wider panel."""
+    def set_presentation(self, on: bool, width: float | None = None) -> None:
+        """Presentation mode's panel: its CSS on (or off) and a wider panel, ``width`` px
+        wide (the session's choice for the tab's screen; by default the widest)."""
         set_value(self.present, on)
         self.present_marker.content = PRESENT_MARKER if on else ""
+        self.set_width(width if width is not None else
+                       (PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX))
+
+    def set_width(self, width: float) -> None:
+        """The panel's width in CSS px (sent only when it changes)."""
+        width = float(width)
+        if width == self._width_sent:
+            return
+        self._width_sent = width
         try:
-            self.gui.main_panel.set_width(PRESENT_WIDTH_PX if on else NORMAL_WIDTH_PX)
+            self.gui.main_panel.set_width(width)
         except Exception:  # noqa: BLE001 - cosmetic only (no placement API)
             pass
 

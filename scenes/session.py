@@ -749,6 +749,8 @@ class Session:
             elif isinstance(item, _Camera):
                 moved = self.view.follow_camera(item.position, item.wxyz, item.fov,
                                                 item.width, item.height)
+                if self.view.present:  # the panel's width follows the screen's
+                    self.panel.set_width(self.view.screen().panel)
                 self.camera_layouts += 1
                 if moved and not render:
                     self.client.flush()
@@ -786,7 +788,7 @@ class Session:
                     render = True
                 elif item.on != self.view.present:
                     self.view.present = item.on
-                    self.panel.set_presentation(item.on)
+                    self.panel.set_presentation(item.on, self.view.screen().panel)
                     self._rebuild_view()
                     recompute = render = False  # done by the rebuild
             elif isinstance(item, bool):

@@ -29,13 +29,12 @@ import numpy as np
 from scenes import fastprops
 from scenes.camera import (
     MIN_DISTANCE,
-    PANEL_PX,
-    PANEL_PX_PRESENT,
     Screen,
     camera_content,
     css_size,
     fit_angular,
     frame,
+    panel_px,
     view_direction,
 )
 from scenes.drawing import (
@@ -531,7 +530,8 @@ class View:
         if solve:
             omega = omega_dot = axis = None
         content = camera_content(sc, state, omega, omega_dot, axis)
-        self._set_camera(sc, content, view_direction(state.points(), omega, omega_dot))
+        named = np.array([where for _, _, where in self.marks]) if self.marks else None
+        self._set_camera(sc, content, view_direction(state.points(), omega, omega_dot, named))
 
     def screen(self) -> Screen:
         """The browser's viewport as the client last reported it, in CSS px
@@ -544,11 +544,12 @@ class View:
                 return self._screen_of(float(cam.image_width), float(cam.image_height))
         except (AssertionError, AttributeError, ValueError, TypeError):
             pass
-        return Screen(width, height, PANEL_PX_PRESENT if self.present else PANEL_PX)
+        return Screen(width, height, panel_px(width, self.present))
 
     def _screen_of(self, width: float, height: float) -> Screen:
         """The screen of a canvas of ``width`` × ``height`` device px as viser reports it."""
-        return Screen(*css_size(width, height), PANEL_PX_PRESENT if self.present else PANEL_PX)
+        css_width, css_height = css_size(width, height)
+        return Screen(css_width, css_height, panel_px(css_width, self.present))
 
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:
         screen = self.screen()

@@ -9,6 +9,7 @@ import pytest
 
 from scenes.bodies import shared_body
 from scenes.camera import (
+    APART,
     MIN_DISTANCE,
     PANEL_PX_PRESENT,
     Screen,
@@ -17,6 +18,7 @@ from scenes.camera import (
     fit_angular,
     frame,
     plane_normal,
+    seen_apart,
     view_direction,
 )
 from scenes.drawing import fit_scales
@@ -92,7 +94,9 @@ def test_a_panel_wider_than_the_screen_is_refused() -> None:
         frame(np.zeros((2, 3)), np.array([0.0, -1.0, 0.0]), Screen(600, 400, panel=700))
 
 
-def opening(preset_id: str, screen: Screen = SCREENS[0]) -> dict:
+def opening(preset_id: str, screen: Screen = SCREENS[0], solve: bool = False) -> dict:
+    """The opening camera as View.fit_to_results makes it (``solve``: from the points and the
+    named body points alone)."""
     preset = PRESETS[preset_id]
     state = state_from_preset(preset)
     body = shared_body(preset.body) if preset.body is not None else None
@@ -105,7 +109,10 @@ def opening(preset_id: str, screen: Screen = SCREENS[0]) -> dict:
     axis = None
     if a is not None and a.screw_axis is not None:
         axis = (a.screw_axis.point, a.screw_axis.direction)
-    direction = view_direction(state.points(), omega, omega_dot)
+    if solve:
+        omega = omega_dot = axis = None
+    named = np.array([at for _, at in preset.marks]) if preset.marks else None
+    direction = view_direction(state.points(), omega, omega_dot, named)
     content = camera_content(sc, state, omega, omega_dot, axis)
     eye, target = frame(content, direction, screen, min_distance=MIN_DISTANCE * sc.size)
     return dict(state=state, sc=sc, omega=omega, direction=direction, content=content,
@@ -162,3 +169,16 @@ def test_every_preset_opens_showing_its_problem(preset_id: str, screen: Screen) 
     box = to_px(cam["content"][:8], cam["eye"], cam["target"], screen)
     free_width = screen.right_limit + 0.5 * screen.width - 2 * screen.margin
     assert max(np.ptp(box[0]) / free_width, np.ptp(box[1]) / screen.height) > 0.2
+
+
+@pytest.mark.parametrize("solve", [True, False], ids=["solve", "explore"])
+@pytest.mark.parametrize("preset_id", [p for p in PRESETS if PRESETS[p].marks])
+def test_no_two_named_points_open_on_top_of_each_other(preset_id: str, solve: bool) -> None:
+    """Exercise 8.1 in Solve mode opened with P4 seen on P3: the tetrahedron looked flat and
+    the two labels touched (found by a reviewer). Every two of the data points and the named
+    body points are now seen apart by a fifth of their spread or more (P4 and P3 were 0.167
+    of it apart), the size of a label (APART is where the camera starts to avoid a view)."""
+    cam = opening(preset_id, solve=solve)
+    pts = np.concatenate([cam["state"].points(), [at for _, at in PRESETS[preset_id].marks]])
+    apart = seen_apart(pts, cam["direction"][None, :])[0]
+    assert apart >= 0.2 and APART >= 0.2, (preset_id, apart)

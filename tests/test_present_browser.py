@@ -17,6 +17,7 @@ import pytest
 from scenes.camera import (
     PANEL_PX,
     PANEL_PX_PRESENT,
+    panel_px,
 )
 from scenes.presets import load_presets
 from scenes.results_html import preset_option
@@ -127,6 +128,22 @@ def test_presentation_panel_text_is_20_px_or_more(open_at: Any) -> None:
     page.wait_for_function(
         "w => document.querySelector('[data-testid=\"floating-panel\"]')"
         ".getBoundingClientRect().width < w", arg=PANEL_PX + 1)
+
+
+def test_presentation_panel_leaves_a_narrow_screen_most_of_its_width(open_at: Any) -> None:
+    """At 1280 × 720 (a common projector) the presentation panel took half the screen and
+    the scene's labels piled up in the other half (found by a reviewer): it is now 38 % of
+    the width there (panel_px), against the right edge, and the widest on a 1920 screen."""
+    for viewport in (LAPTOP, PROJECTOR):
+        page = open_at(viewport)
+        want = panel_px(viewport["width"], True)
+        page.wait_for_function(
+            "w => Math.abs(document.querySelector('[data-testid=\"floating-panel\"]')"
+            ".getBoundingClientRect().width - w) < 2", arg=want, timeout=15_000)
+        box = page.locator('[data-testid="floating-panel"]').bounding_box()
+        assert viewport["width"] - (box["x"] + box["width"]) < 40, box  # at the right edge
+    assert panel_px(LAPTOP["width"], True) < 0.4 * LAPTOP["width"]
+    assert panel_px(PROJECTOR["width"], True) == PANEL_PX_PRESENT
 
 
 MENU_TEXT_FITS = """options => {
