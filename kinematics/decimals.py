@@ -29,10 +29,8 @@ def format_float(x: float, digits: int = 4) -> str:
         return "∞" if x > 0 else MINUS + "∞"
     if x == 0.0:
         return "0"
-    s = f"{x:.{max(1, int(digits))}g}"
-    if "e" in s:
-        mantissa, exp = s.split("e")
-        s = f"{mantissa}×10{str(int(exp)).translate(_SUPERSCRIPTS)}"
+    mantissa, exp = _significant(x, digits)
+    s = mantissa if exp is None else f"{mantissa}×10{str(exp).translate(_SUPERSCRIPTS)}"
     return s.replace("-", MINUS)
 
 
@@ -43,11 +41,19 @@ def format_typable(x: float, digits: int = 4) -> str:
     x = float(x)
     if x == 0.0:
         return "0"
+    mantissa, exp = _significant(x, digits)
+    return mantissa if exp is None else f"{mantissa}e{exp}"
+
+
+def _significant(x: float, digits: int) -> tuple[str, int | None]:
+    """``x`` rounded to ``digits`` significant digits: its mantissa's text and its power of
+    ten where Python's ``g`` format writes one (``("1.235", 4)`` for 12345, ``("-0.5",
+    None)``)."""
     s = f"{x:.{max(1, int(digits))}g}"
-    if "e" in s:
-        mantissa, exp = s.split("e")
-        s = f"{mantissa}e{int(exp)}"
-    return s
+    if "e" not in s:
+        return s, None
+    mantissa, exp = s.split("e")
+    return mantissa, int(exp)
 
 
 ROUND_OFF = 1e-12
