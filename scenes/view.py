@@ -366,7 +366,7 @@ class View:
         # The live diagnosis of incompatible data: dashed lines between the disagreeing
         # points (one node for all of them) and a label on each. Thinner than an arrow's
         # shaft and set beside the segment (toward the centroid): a velocity along the
-        # segment (ṗ1 along P1P2 in Example 8.2.1 (a)) stays in sight.
+        # segment (ṗ1 along P1P2 in Example 8.2.1 (b)) stays in sight.
         self.pair_lines = self._lines(f"{root}_pairs", VERMILLION, 0.008 * t * L)
         self._pair_gap = 0.025 * t * L
         self.pair_labels = {
