@@ -76,9 +76,15 @@ def read_entry(text: str, where: str) -> VectorEntry:
     return VectorEntry(text, values, exact)
 
 
-@dataclass
+@dataclass(eq=False)
 class State:
-    """The problem as plain data (no viser, no results)."""
+    """The problem as plain data (no viser, no results).
+
+    A state is never changed in place (an edit makes a new one), so two states are equal
+    only when they are the same object: the generated field-by-field ``==`` reached the
+    entries' numpy arrays and raised ("truth value of an array is ambiguous") where the lab's
+    noise study and the frame sweep compare their keys, at every typed edit (found by a
+    reviewer)."""
 
     preset_id: str
     labels: list[str]

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import logging
 import math
 
 import numpy as np
+import pytest
 import viser
 
 from kinematics.forward import snap_to_rigid, velocity_field
@@ -254,3 +256,25 @@ def test_a_frame_made_before_the_student_s_last_edit_does_not_take_it_back(
     assert field.value == "0, 0, 2*" and field.label.endswith("⚠")
     panel.show_forward(True, "twist", {"omega": "1, 0, 0"}, {}, "")  # e.g. a reset
     assert field.value == "1, 0, 0" and not field.label.endswith("⚠")
+
+
+def test_a_typed_edit_with_the_noise_on_studies_the_new_data(
+        server: viser.ViserServer, caplog: pytest.LogCaptureFixture) -> None:
+    """The study was keyed by the state and compared with ``!=``: a State's generated ``==``
+    reached two velocity arrays, and every typed edit with the noise on failed the session's
+    update ("truth value of an array is ambiguous"), the study left for the old data (found
+    by a reviewer). States are never changed in place: they compare by identity now."""
+    with make_session(server, "example-8.2.1a") as s:
+        act(s, "noise", 6.0)
+        before = s.lab.study
+        assert before is not None
+        with caplog.at_level(logging.ERROR):
+            s.edit_field("velocities", 0, "1, 0.5, 0")
+            assert s.wait_idle()
+        assert not [r for r in caplog.records if r.levelno >= logging.ERROR], caplog.text
+        study = s.lab.study
+        assert study is not None and study is not before
+        want = noise_study(s.state.points(), s.state.array("velocities"), 0.06,
+                           trials=TRIALS, seed=s.lab.seed)
+        assert np.array_equal(study.estimates, want.estimates)
+        assert np.allclose(s.state.array("velocities")[0], [1, 0.5, 0])

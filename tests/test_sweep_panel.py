@@ -5,9 +5,11 @@ form stays, J's eigenvalues the same at every angle, and the turned frame in the
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
+import pytest
 import viser
 
 from kinematics.sweep import frame_sweep
@@ -88,3 +90,22 @@ def test_solve_mode_has_no_sweep(server: viser.ViserServer) -> None:
         assert s.solving and not s.sweep_panel.folder.visible
         _set(s, degrees=40.0)
         assert s.sweep_panel.status.content == "" and s.turned_frame._handle is None
+
+
+def test_a_typed_edit_with_the_sweep_on_sweeps_the_new_data(
+        server: viser.ViserServer, caplog: pytest.LogCaptureFixture) -> None:
+    """The sweep is keyed by the state: a typed edit compared two states, whose generated
+    ``==`` reached their arrays and raised (as the noise study's did); states now compare by
+    identity (scenes.state.State)."""
+    with make_session(server, "example-8.3.1") as s:
+        _set(s, axis="z", degrees=20.0)
+        before = s._sweep
+        assert before is not None
+        with caplog.at_level(logging.ERROR):
+            s.edit_field("velocities", 0, "0, 0, 1")
+            assert s.wait_idle()
+        assert not [r for r in caplog.records if r.levelno >= logging.ERROR], caplog.text
+        assert s._sweep is not None and s._sweep is not before
+        want = frame_sweep(s.state.points(), s.state.array("velocities"), [0, 0, 1],
+                           np.radians(np.arange(361.0)))
+        assert np.allclose(s._sweep.rcond_D, want.rcond_D)
