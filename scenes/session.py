@@ -91,6 +91,7 @@ from scenes.state import (
     compute,
     derivation_key,
     derivation_of,
+    dragged_entry,
     exact_key,
     format_vector,
     read_entry,
@@ -825,7 +826,7 @@ class Session:
         if np.array_equal(new_values, self.state.vectors[kind][pose.index].values):
             return False
         self.state = self.state.with_entry(
-            (kind, pose.index), VectorEntry(format_vector(new_values), new_values, None))
+            (kind, pose.index), dragged_entry(self.state.vectors[kind][pose.index], new_values))
         self.errors.pop((kind, pose.index), None)
         self._new_exact()  # inexact data now: nothing exact to show
         return True

@@ -22,7 +22,8 @@ from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
 from kinematics.bodyset import slowest
 from kinematics.decimals import format_typable, without_round_off
 from kinematics.errors import ExpressionError, KinematicsError
-from kinematics.grammar_float import read_vector_text
+from kinematics.grammar_float import Undecided, float_text, read_vector_text
+from kinematics.vector_fields import parse_vector_with
 
 if TYPE_CHECKING:
     from kinematics.bodyset import MinSpeedSet
@@ -32,7 +33,7 @@ if TYPE_CHECKING:
 __all__ = ["KINDS", "ExactForms", "ExactKey", "ExactValue", "FieldKey", "Frame", "Results",
            "SolveView", "State", "VectorEntry", "compute", "derivation_of", "exact_key",
            "DerivationKey", "ExactDerivation", "ExactResult", "PresetTypeset", "TypesetKey",
-           "derivation_key", "failed_result", "format_vector", "read_entry",
+           "derivation_key", "dragged_entry", "failed_result", "format_vector", "read_entry",
            "state_from_preset", "typeset_key"]
 
 KINDS = ("points", "velocities", "accelerations", "moments")
@@ -66,6 +67,36 @@ class VectorEntry:
     text: str
     values: np.ndarray
     exact: ExactText | None
+
+
+def dragged_entry(before: VectorEntry, values: np.ndarray) -> VectorEntry:
+    """The entry of a vector a handle moved to ``values``: a component the drag left as it
+    was keeps its text (an exact ``sqrt(3)/2`` stays so), the others are written as
+    :func:`format_vector` writes them. So a student who then edits one component gets the
+    others back as they were: with them all rounded to four digits, Exercise 8.1's P3 put
+    back at z = 0 after a drag left the data incompatible (√3/2 read back as 0.866; found by
+    a reviewer)."""
+    try:
+        pieces: list[str] | None = parse_vector_with(before.text, "", str)
+    except ExpressionError:
+        pieces = None
+    shown = without_round_off(values)
+    texts = []
+    for k, x in enumerate(values):
+        piece = pieces[k] if pieces is not None else None
+        kept = (piece is not None and float(x) == float(before.values[k])
+                and (before.exact is not None or _reads_exactly(piece, float(x))))
+        texts.append(piece if kept and piece is not None else format_typable(shown[k]))
+    return VectorEntry(", ".join(texts), np.array(values, dtype=float), None)
+
+
+def _reads_exactly(text: str, x: float) -> bool:
+    """``text`` (a component of an earlier drag's field) reads back as ``x`` exactly; a typed
+    entry's components do by construction (its floats were read from them)."""
+    try:
+        return float_text(text)[0] == x
+    except (ExpressionError, Undecided):
+        return False
 
 
 def read_entry(text: str, where: str) -> VectorEntry:

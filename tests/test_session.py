@@ -478,3 +478,24 @@ def test_the_slowest_points_of_non_rigid_data_are_badged_as_the_fit_they_are(
         badged = 'Points of minimum speed:</b> <span class="fit-badge">best rigid fit</span>'
         assert (badged in html) is fit
         assert s.results.analysis.omega_is_fit is fit
+
+
+def test_a_point_dragged_and_put_back_by_typing_is_rigid_again(
+        server: viser.ViserServer) -> None:
+    """Exercise 8.1: P3 dragged up, then its z typed back to 0. The drag wrote every
+    component to four digits, so √3/2 came back as 0.866 and the data stayed incompatible
+    (found by a reviewer); the components the drag left alone keep their text now."""
+    with make_session(server, "exercise-8.1") as s:
+        s.to_explore()  # Solve mode has no handles
+        assert s.wait_idle() and s.results.analysis.velocity.compatible
+        s.set_drag_mode("points")
+        assert s.wait_idle()
+        p = s.state.vectors["points"][2].values.copy()
+        fire_gizmo(s, 2, p + np.array([0.0, 0.0, 0.1]))
+        assert not s.results.analysis.velocity.compatible
+        text = s.state.vectors["points"][2].text
+        x, y, z = (t.strip() for t in text.split(","))
+        assert "sqrt(3)" in y, text
+        assert edit(s, "points", 2, f"{x}, {y}, 0")
+        assert np.array_equal(s.state.vectors["points"][2].values, p)
+        assert s.results.analysis.velocity.compatible

@@ -18,6 +18,7 @@ from scenes.state import (
     Results,
     VectorEntry,
     compute,
+    dragged_entry,
     exact_key,
     format_vector,
     read_entry,
@@ -153,3 +154,16 @@ def test_every_dragged_vector_s_text_reads_back_to_its_four_digits(values: list[
             assert y == 0.0
         else:
             assert abs(y - x) <= 5e-4 * abs(x), (x, y)
+
+
+def test_a_drag_keeps_the_text_of_the_components_it_left_alone() -> None:
+    typed = read_entry("-1/2, sqrt(3)/2, 0", "p3")
+    moved = typed.values + np.array([0.0, 0.0, 0.0969])
+    once = dragged_entry(typed, moved)
+    assert once.text == "-1/2, sqrt(3)/2, 0.0969" and once.exact is None
+    assert np.array_equal(once.values, moved)
+    twice = dragged_entry(once, moved + np.array([0.25, 0.0, 0.0]))
+    assert twice.text == "-0.25, sqrt(3)/2, 0.0969"  # still exact where it was
+    # The student puts z back: x and y are read back as the very floats they were.
+    back = read_entry("-0.25, sqrt(3)/2, 0", "p3")
+    assert np.array_equal(back.values[:2], twice.values[:2])
