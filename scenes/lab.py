@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from kinematics.decimals import format_float
+from kinematics.decimals import format_float, without_round_off
 from kinematics.errors import ExpressionError, KinematicsError
 from kinematics.forward import (
     acceleration_field,
@@ -114,7 +114,8 @@ def _nice_ceil(x: float) -> float:
 
 
 def _vec(v: np.ndarray) -> str:
-    return "(" + ", ".join(format_float(float(x)) for x in v) + ")"
+    """A vector's decimals, its round-off beside the other components shown as 0."""
+    return "(" + ", ".join(format_float(x) for x in without_round_off(v)) + ")"
 
 
 class Lab:
@@ -340,7 +341,9 @@ class Lab:
             else:
                 value = read_entry(text, label).values
         except ExpressionError as exc:
-            self.errors[name] = str(exc)
+            # The message without the field's name: the status line puts it in front.
+            message = str(exc)
+            self.errors[name] = message.removeprefix(f"{exc.where}: ") if exc.where else message
             return False
         old = self.values.get(name)
         self.values[name] = value

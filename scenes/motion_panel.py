@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 PLAY, PAUSE = "▶ Play the motion", "‖ Pause"
 REWIND = "↺ Back to t = 0"
 IDLE_HTML = ('<p class="k8-help">Plays the motion these data describe at this instant: the '
-             "body turns about the screw axis and slides along it (with accelerations shown, "
+             "body turns about the screw axis and slides along it (with accelerations drawn, "
              "ω and the axis change as ω̇ says). Drag handles are off while it plays.</p>")
 
 

@@ -1098,7 +1098,9 @@ class Session:
         if not self.identities_live:
             self.identities_panel.show(None, False, LIVE_OFF)
             return
-        accelerations = state.array("accelerations") if self.show_accelerations else None
+        # The data's accelerations, drawn or not ("Draw p̈, ω̇" is the scene's only: the
+        # results give ω̇ either way, and so does J̈'s identity).
+        accelerations = state.array("accelerations")
         try:
             ids = live_identities(a.points, state.array("velocities"), accelerations,
                                   a.omega, a.omega_dot if accelerations is not None else None)

@@ -22,7 +22,7 @@ SNAP, UNDO = "⇲ Snap to the nearest rigid motion", "↶ Undo the snap"
 RIGID_HTML = ('<p class="k8-help">The data are those of a rigid motion: nothing to snap. '
               "Make them incompatible (drag a handle) to try it.</p>")
 INCOMPATIBLE_HTML = ('<p class="k8-help">Replaces the velocities (and the accelerations, when '
-                     "shown) by the rigid field nearest to them in the least-squares sense "
+                     "drawn) by the rigid field nearest to them in the least-squares sense "
                      "(ω from J ω = 2 vect(ṖPᵀ), eq. 8.20; ċ kept), and shows how far each "
                      "arrow moved.</p>")
 

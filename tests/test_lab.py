@@ -133,6 +133,9 @@ def test_forward_then_inverse_returns_the_omega_set(server: viser.ViserServer) -
         act(s, "motion_field", "omega", "0, 0, 2*")
         assert np.allclose(s.results.analysis.omega, [0, 0, 2], atol=1e-14)
         assert "omega" in s.lab.errors and "⚠" in s.lab.panel.forward_status.html
+        act(s, "motion_field", "omega", "1, 2")  # the field is named once, not "ω: ω: …"
+        status = s.lab.panel.forward_status.html
+        assert "ω: expected 3 components" in status and "ω: ω:" not in status, status
         # a point moved (or added) gets the field's velocity there
         fire_gizmo(s, 0, s.state.points()[0] + np.array([0.1, 0.0, 0.0]), "end")
         assert np.allclose(s.state.array("velocities"),
@@ -278,3 +281,10 @@ def test_a_typed_edit_with_the_noise_on_studies_the_new_data(
                            trials=TRIALS, seed=s.lab.seed)
         assert np.array_equal(study.estimates, want.estimates)
         assert np.allclose(s.state.array("velocities")[0], [1, 0.5, 0])
+
+
+def test_the_noise_status_shows_round_off_as_zero() -> None:
+    """"ω without noise: (0.75, −2, −6.344×10⁻¹⁷)" where the results show 0 (a reviewer)."""
+    from scenes.lab import _vec
+
+    assert _vec(np.array([0.75, -2.0, -6.344e-17])) == "(0.75, −2, 0)"

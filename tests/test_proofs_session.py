@@ -205,3 +205,16 @@ def test_the_ellipsoid_turns_with_the_body_without_the_check(server: viser.Viser
         finally:
             click(s.motion_panel.play, s)
             _TICKER.remove(s)
+
+
+def test_j_double_dot_is_checked_with_the_accelerations_drawn_or_not(
+        server: viser.ViserServer) -> None:
+    """"Draw p̈, ω̇" switches the scene's arrows only: the results give ω̇ either way, and J̈'s
+    identity used to say "no accelerations shown" once they were not drawn (a reviewer)."""
+    with make_session(server, "demo-8.9-inertia") as s:
+        assert s.identities_live and "accelerations" in s.state.vectors
+        drawn = blocks(s)["inertia_acceleration"]
+        assert "holds" in drawn
+        s.set_show_accelerations(False)
+        assert s.wait_idle() and not s.show_accelerations
+        assert blocks(s)["inertia_acceleration"] == drawn
