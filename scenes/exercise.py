@@ -54,8 +54,8 @@ _HINTS = {
     "trace_singular": "Compute tr P and tr P² − tr²P: D is singular when either vanishes "
                       "(8.12).",
 }
-"""After a wrong reply about data that are NOT compatible (the student found no failing
-condition)."""
+"""The hint after a wrong reply; for velocities and accelerations, about data that are not
+compatible (the student found no failing condition)."""
 _HINTS_COMPATIBLE = {
     "velocities": "Compute the six entries of PᵀṖ + ṖᵀP (8.15) again, with the points and "
                   "velocities taken relative to the centroid: one slip is enough to make an "
