@@ -29,8 +29,8 @@ from scenes.preset_fields import (
 )
 
 __all__ = [
-    "ANSWERS", "DEFAULT_SHOWS", "DEFAULT_STEPS", "INPUT_KINDS", "OF_VALUES", "SCENE_ELEMENTS",
-    "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "Part", "parse_part",
+    "ANSWERS", "DEFAULT_SHOWS", "DEFAULT_STEPS", "ELEMENT_ANSWERS", "INPUT_KINDS", "OF_VALUES",
+    "SCENE_ELEMENTS", "VECTOR_ANSWERS", "VERDICT_ANSWERS", "YES_MEANS", "Part", "parse_part",
 ]
 
 INPUT_KINDS: Mapping[str, str] = MappingProxyType({
@@ -67,6 +67,15 @@ DEFAULT_SHOWS: Mapping[str, tuple[str, ...]] = MappingProxyType({
     "min_speed": ("screw_axis", "min_speed_set"),
     "force": ("force",), "line_of_action": ("line_of_action",), "min_moment": ("line_of_action",),
 })
+ELEMENT_ANSWERS: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "pair_checks": ("compatible", "incompatible"), "min_speed_set": ("min_speed_set",),
+    "omega": ("omega",), "omega_dot": ("omega_dot",), "force": ("force",),
+    "line_of_action": ("line_of_action",),
+})
+"""The parts' answers a scene element draws: in Solve mode it is drawn only once every part
+of the preset with one of them is earned, whichever part shows it (answering or revealing
+Exercise 8.1 (f), how fast the slowest points move, drew the slowest points, the answer to
+(e); found by a reviewer)."""
 _VELOCITY_STEPS = ("centroid", "matrices", "compatibility")
 _OMEGA_STEPS = (*_VELOCITY_STEPS, "trace_form", "robust")
 DEFAULT_STEPS: Mapping[str, tuple[str, ...]] = MappingProxyType({

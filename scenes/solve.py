@@ -20,6 +20,7 @@ from typing import Any
 from kinematics.answer_keys import Feedback, Grade, Verdict
 from scenes.answer_sheet import answers_document
 from scenes.exercise import grade_part
+from scenes.preset_parts import ELEMENT_ANSWERS
 from scenes.presets import Preset
 from scenes.solve_html import PartProgress, given_html
 from scenes.state import SolveView
@@ -99,7 +100,8 @@ class Attempt:
     def view(self) -> SolveView | None:
         """What may be shown: None in Explore (everything), else the given data (the
         question's and the earned parts'), the scene elements and derivation steps of the
-        earned parts."""
+        earned parts (an element that draws an unearned part's answer not:
+        :data:`~scenes.preset_parts.ELEMENT_ANSWERS`)."""
         if self.explore:
             return None
         earned = self.earned()
@@ -114,6 +116,8 @@ class Attempt:
                     given[kind][self.preset.labels.index(name)] = True
             elements.update(part.shows)
             steps += [s for s in part.steps if s not in steps]
+        unearned = {part.answer for part in self.preset.parts if part.label not in earned}
+        elements = {e for e in elements if unearned.isdisjoint(ELEMENT_ANSWERS.get(e, ()))}
         return SolveView({k: tuple(v) for k, v in given.items()}, frozenset(elements),
                          tuple(steps), frozenset(earned))
 

@@ -74,6 +74,27 @@ def test_reveal_switches_on_the_parts_elements_and_steps() -> None:
     assert view.given["velocities"] == (True, False, False)  # (e) reveals no datum
 
 
+def test_an_element_that_draws_another_part_s_answer_waits_for_that_part() -> None:
+    """Revealing Exercise 8.1 (f), how fast the slowest points move, drew the slowest points:
+    the answer to (e) (found by a reviewer). They are drawn once (e) is earned too."""
+    a = Attempt(EX)
+    a.reveal("f")
+    view = a.view()
+    assert view is not None and view.elements == {"screw_axis"}
+    a.reveal("e")
+    view = a.view()
+    assert view is not None and view.elements == {"screw_axis", "min_speed_set"}
+    # Example 8.3.1: the pair checks of the velocities (a) would also show whether the
+    # accelerations (d) disagree: they wait for (d).
+    b = Attempt(PRESETS["example-8.3.1"])
+    b.reveal("a")
+    view = b.view()
+    assert view is not None and "pair_checks" not in view.elements
+    b.reveal("d")
+    view = b.view()
+    assert view is not None and "pair_checks" in view.elements
+
+
 def test_free_text_is_not_graded_and_earns_the_model_explanation() -> None:
     a = Attempt(EX)
     g = a.check("b", "Because the edge P2P3 would shrink.")
