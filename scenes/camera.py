@@ -32,10 +32,18 @@ PRESENT_PANEL_FRACTION = 0.38
 scene's labels, at a projector's size, piled up in the other half."""
 
 
+PRESENT_NARROW_PX = 1400.0
+"""Presentation mode narrows the panel only on a screen narrower than this (CSS px, as the
+canvas reports it). viser lowers the canvas's pixel ratio when frames are slow (0.875, then
+0.75 of the device's), and a 1920 px page then reports 1440–1680 px: it keeps its 640 px."""
+
+
 def panel_px(width: float, present: bool) -> float:
     """The width of the panel on a screen ``width`` CSS px wide (the session sets it so)."""
     if not present:
         return PANEL_PX
+    if width >= PRESENT_NARROW_PX:
+        return PANEL_PX_PRESENT
     return min(PANEL_PX_PRESENT, max(PRESENT_PANEL_MIN_PX, PRESENT_PANEL_FRACTION * width))
 
 

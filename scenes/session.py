@@ -62,6 +62,7 @@ from kinematics.proofs import (
 from kinematics.sweep import FrameSweep, frame_sweep
 from scenes import exact_jobs, fastprops
 from scenes.bodies import Body, shared_body
+from scenes.camera import panel_px
 from scenes.derivation_html import derivation_html
 from scenes.ellipsoid_view import EllipsoidView
 from scenes.exercise_panel import ExerciseCallbacks
@@ -327,6 +328,8 @@ class Session:
         self.exact_pending = False
         self.drag_mode = "velocities"
         self.show_accelerations = False
+        self._widest_screen = 0.0
+        """The widest screen the tab reported (CSS px): presentation mode's panel width."""
         self.errors: dict[FieldKey, ExpressionError] = {}
         self.attempt: Attempt | None = None
         """The student's work on the preset's parts (None: the preset has none)."""
@@ -750,8 +753,12 @@ class Session:
             elif isinstance(item, _Camera):
                 moved = self.view.follow_camera(item.position, item.wxyz, item.fov,
                                                 item.width, item.height)
-                if self.view.present:  # the panel's width follows the screen's
-                    self.panel.set_width(self.view.screen().panel)
+                # The panel's width follows the widest screen reported: a narrower report is
+                # more often viser lowering the canvas's pixel ratio (slow frames) than a
+                # window made smaller, and the panel would jump with every change of it.
+                self._widest_screen = max(self._widest_screen, self.view.screen().width)
+                if self.view.present:
+                    self.panel.set_width(panel_px(self._widest_screen, True))
                 self.camera_layouts += 1
                 if moved and not render:
                     self.client.flush()
@@ -789,7 +796,8 @@ class Session:
                     render = True
                 elif item.on != self.view.present:
                     self.view.present = item.on
-                    self.panel.set_presentation(item.on, self.view.screen().panel)
+                    self._widest_screen = max(self._widest_screen, self.view.screen().width)
+                    self.panel.set_presentation(item.on, panel_px(self._widest_screen, item.on))
                     self._rebuild_view()
                     recompute = render = False  # done by the rebuild
             elif isinstance(item, bool):

@@ -134,16 +134,20 @@ def test_presentation_panel_leaves_a_narrow_screen_most_of_its_width(open_at: An
     """At 1280 × 720 (a common projector) the presentation panel took half the screen and
     the scene's labels piled up in the other half (found by a reviewer): it is now 38 % of
     the width there (panel_px), against the right edge, and the widest on a 1920 screen."""
-    for viewport in (LAPTOP, PROJECTOR):
+    # At 1280 a canvas whose pixel ratio viser lowered (slow software frames) may report a
+    # narrower screen than 1280: the panel is then between 420 px and 38 % of 1280.
+    for viewport, low, high in ((LAPTOP, 419, panel_px(LAPTOP["width"], True) + 1),
+                                (PROJECTOR, PANEL_PX_PRESENT - 1, PANEL_PX_PRESENT + 1)):
         page = open_at(viewport)
-        want = panel_px(viewport["width"], True)
         page.wait_for_function(
-            "w => Math.abs(document.querySelector('[data-testid=\"floating-panel\"]')"
-            ".getBoundingClientRect().width - w) < 2", arg=want, timeout=15_000)
+            "([lo, hi]) => { const w = document.querySelector("
+            "'[data-testid=\"floating-panel\"]').getBoundingClientRect().width;"
+            " return lo <= w && w <= hi; }", arg=[low, high], timeout=15_000)
         box = page.locator('[data-testid="floating-panel"]').bounding_box()
         assert viewport["width"] - (box["x"] + box["width"]) < 40, box  # at the right edge
     assert panel_px(LAPTOP["width"], True) < 0.4 * LAPTOP["width"]
     assert panel_px(PROJECTOR["width"], True) == PANEL_PX_PRESENT
+    assert panel_px(0.75 * PROJECTOR["width"], True) == PANEL_PX_PRESENT  # a lowered ratio
 
 
 MENU_TEXT_FITS = """options => {
