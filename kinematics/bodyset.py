@@ -15,8 +15,10 @@ minimum speed are thus the body points nearest the ISA:
   parallel to the axis when an edge or a face of the body is parallel to it
   (``"segment_near_axis"``).
 
-The body is a closed (watertight, consistently oriented) triangle mesh.  Everything is
-vectorised over the faces; all tolerances are relative to the body's bounding-box diagonal,
+The body is a closed (watertight, consistently oriented) triangle mesh.  The general method is
+vectorised over the faces; a small convex solid (a box, a tetrahedron) is instead clipped
+against its few face planes on Python floats, where numpy's cost per call would be most of the
+work.  All tolerances are relative to the body's bounding-box diagonal,
 so the answer is the same in millimetres and in metres.
 """
 
@@ -348,6 +350,9 @@ class ClosedMesh:
     tol: float
     triangles: _Triangles | None = field(default=None, repr=False, compare=False)
     """Per-face geometry (:func:`closed_mesh` fills it in)."""
+    convex: _Convex | None = field(default=None, repr=False, compare=False)
+    """The mesh as the planes of its faces, when it is a small convex solid (a box, a
+    tetrahedron): :func:`min_speed_set` then clips the axis against them."""
 
 
 def closed_mesh(vertices: np.ndarray, faces: np.ndarray) -> ClosedMesh:
@@ -363,8 +368,9 @@ def closed_mesh(vertices: np.ndarray, faces: np.ndarray) -> ClosedMesh:
         raise DegenerateMeshError("all vertices of the body mesh coincide: it has no extent",
                                   "vertices")
     closed = _closed_faces(v, f)
-    return ClosedMesh(v, closed, bb_lo, bb_hi, RELATIVE_TOLERANCE * size,
-                      _triangles(v, closed))
+    tol = RELATIVE_TOLERANCE * size
+    geo = _triangles(v, closed)
+    return ClosedMesh(v, closed, bb_lo, bb_hi, tol, geo, _convex(ref, geo, size))
 
 
 def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
@@ -399,7 +405,9 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     surface are collected (face interiors, edges, edges parallel to e), merged, and each gap
     between consecutive contacts is classified as inside/on the body or outside it (on-surface
     test, then the generalized winding number), which also handles non-convex bodies.
-    Tolerances are RELATIVE_TOLERANCE × bounding-box diagonal.
+    Tolerances are RELATIVE_TOLERANCE × bounding-box diagonal. A convex mesh of at most
+    CONVEX_MAX_PLANES face planes takes the same steps on its planes instead: the shadow is
+    the hull of the vertices seen along e, and the line is clipped against the planes.
 
     Limitation: when the ISA misses a non-convex body whose nearest points lie on several
     distinct lines parallel to the ISA (an exact tie, e.g. two arms symmetric about it), only
@@ -412,6 +420,16 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
     else:
         mesh = closed_mesh(vertices, faces)
     a, e = _validate_axis(axis_point, axis_direction)
+    if mesh.convex is not None:
+        found = _convex_min_speed_set(mesh, mesh.convex, a, e)
+        if found is not None:
+            return found
+    return _mesh_min_speed_set(mesh, a, e)
+
+
+def _mesh_min_speed_set(mesh: ClosedMesh, a: np.ndarray, e: np.ndarray) -> MinSpeedSet:
+    """:func:`min_speed_set` on any closed mesh (``e`` a unit vector), by the method its
+    docstring gives."""
     v, f, bb_lo, bb_hi, tol = mesh.vertices, mesh.faces, mesh.low, mesh.high, mesh.tol
     tol2 = tol * tol
 
@@ -527,6 +545,186 @@ def min_speed_set(vertices: np.ndarray | ClosedMesh, faces: np.ndarray | None,
         points = element.corners.copy()  # the vertex itself, not the line's round-off near it
         points.setflags(write=False)
     return MinSpeedSet(kind, points, float(distance), segs, element)
+
+
+# --------------------------------------------------------------------------- small convex bodies
+# A box or a tetrahedron has a handful of faces, and numpy's cost per call is most of the
+# general method's time on it (a drag asks for the set at every step). A convex solid is the
+# intersection of its faces' half-spaces, so the set is found by clipping a line against a few
+# planes, on Python floats.
+
+CONVEX_MAX_PLANES = 24
+"""Meshes with more distinct face planes (or more than twice as many vertices) take the
+general method: numpy's vectorised work then pays."""
+
+
+@dataclass(frozen=True)
+class _Convex:
+    """A convex solid as the distinct planes of its faces, n·x ≤ d inside (n unit, outward),
+    and its vertices: Python floats."""
+
+    normals: tuple[tuple[float, float, float], ...]
+    offsets: tuple[float, ...]
+    vertices: tuple[tuple[float, float, float], ...]
+
+
+def _convex(ref: np.ndarray, geo: _Triangles, size: float) -> _Convex | None:
+    """The mesh as a :class:`_Convex` when every vertex ``ref`` lies on the inner side of
+    every face's plane (within the tolerance), each plane has a vertex well inside it (a
+    solid, not a flat two-sided plate) and there are at most :data:`CONVEX_MAX_PLANES`
+    planes; else None."""
+    if len(ref) > 2 * CONVEX_MAX_PLANES:
+        return None
+    tol = RELATIVE_TOLERANCE * size
+    normals: list[tuple[float, float, float]] = []
+    offsets: list[float] = []
+    for n, corner in zip(geo.normals[geo.proper], geo.corners[geo.proper, 0]):
+        height = ref @ n - float(n @ corner)
+        if height.max() <= tol:
+            out = n
+        elif height.min() >= -tol:
+            out, height = -n, -height
+        else:
+            return None                                   # not convex
+        if height.min() > -1e-6 * size:
+            return None                                   # no vertex well inside: flat
+        x, y, z = (float(c) for c in out)
+        if any(x * a + y * b + z * c > 1.0 - 1e-9 for a, b, c in normals):
+            continue                                      # a plane already kept
+        normals.append((x, y, z))
+        offsets.append(float(out @ corner))
+        if len(normals) > CONVEX_MAX_PLANES:
+            return None
+    return _Convex(tuple(normals), tuple(offsets),
+                   tuple((float(p[0]), float(p[1]), float(p[2])) for p in ref))
+
+
+def _hull_2d(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The convex hull of 2D points, counter-clockwise, without collinear points (Andrew's
+    monotone chain)."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def _convex_min_speed_set(mesh: ClosedMesh, body: _Convex, a: np.ndarray,
+                          e: np.ndarray) -> MinSpeedSet | None:
+    """:func:`min_speed_set` on a convex solid, by the same steps as the general method on
+    its planes: the point q* of the body's shadow (seen along the axis) nearest the axis, then
+    the piece of the line {q* + t e} inside the body, by clipping it against the face planes
+    (Cyrus–Beck). None when the planes do not bound the line (left to the general method)."""
+    tol = mesh.tol
+    frame = _frame_along(e)
+    (ux, wx, ex), (uy, wy, ey), (uz, wz, ez) = frame.tolist()
+    cx, cy, cz = (0.5 * (float(lo) + float(hi)) for lo, hi in zip(mesh.low, mesh.high))
+    ax, ay, az = float(a[0]) - cx, float(a[1]) - cy, float(a[2]) - cz
+    ox, oy = ax * ux + ay * uy + az * uz, ax * wx + ay * wy + az * wz
+
+    # (1) the shadow: the convex hull of the vertices seen along e; q* its point nearest o.
+    shadow = _hull_2d([((x - cx) * ux + (y - cy) * uy + (z - cz) * uz,
+                        (x - cx) * wx + (y - cy) * wy + (z - cz) * wz)
+                       for x, y, z in body.vertices])
+    k = len(shadow)
+    inside = k >= 3
+    best = math.inf
+    qx, qy = ox, oy
+    for i in range(k):
+        (px, py), (rx, ry) = shadow[i], shadow[(i + 1) % k]
+        dx, dy = rx - px, ry - py
+        dd = dx * dx + dy * dy
+        # An edge within the tolerance long (two corners seen one behind the other) has a
+        # direction of round-off: it decides nothing.
+        if dd > tol * tol and dx * (oy - py) - dy * (ox - px) < 0.0:
+            inside = False
+        s = 0.0 if dd == 0.0 else min(max(((ox - px) * dx + (oy - py) * dy) / dd, 0.0), 1.0)
+        nx, ny = px + s * dx, py + s * dy
+        dist = math.hypot(ox - nx, oy - ny)
+        if dist < best:
+            best, qx, qy = dist, nx, ny
+    hit = inside or best <= tol
+    if hit:
+        qx, qy, distance = ox, oy, 0.0
+    else:
+        distance = best
+
+    # (2) the piece of the line inside the body. A plane (nearly) parallel to the line, one
+    #     it stays within the tolerance of along the body, bounds nothing (q* is in its
+    #     half-space: it is in the shadow).
+    lo, hi = -math.inf, math.inf
+    for (nx_, ny_, nz_), d in zip(body.normals, body.offsets):
+        ne = nx_ * ex + ny_ * ey + nz_ * ez
+        if abs(ne) <= RELATIVE_TOLERANCE:
+            continue
+        r = (d - (nx_ * cx + ny_ * cy + nz_ * cz)
+             - qx * (nx_ * ux + ny_ * uy + nz_ * uz) - qy * (nx_ * wx + ny_ * wy + nz_ * wz))
+        if ne > 0.0:
+            hi = min(hi, r / ne)
+        else:
+            lo = max(lo, r / ne)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return None
+    foot = np.array([cx + qx * ux + qy * wx, cy + qx * uy + qy * wy, cz + qx * uz + qy * wz])
+
+    def to_3d(heights: list[float]) -> np.ndarray:
+        return foot + np.array(heights)[:, None] * e
+
+    if hi - lo > tol:
+        kind = "segment_on_axis" if hit else "segment_near_axis"
+        points = to_3d([lo, hi])
+        segs = points[None].copy()
+    else:
+        kind = "point"
+        points = to_3d([0.5 * (lo + hi)])
+        segs = np.zeros((0, 2, 3))
+
+    # (3) which element: the planes the set's middle lies on.
+    if kind == "segment_on_axis":
+        element = BodyElement("interior", np.zeros((0, 3)))
+    else:
+        element = _convex_element(mesh, body, points.mean(axis=0))
+        if kind == "point" and element.kind == "vertex":
+            points = element.corners.copy()  # the vertex itself, not the line's round-off
+    points.setflags(write=False)
+    segs.setflags(write=False)
+    return MinSpeedSet(kind, points, float(distance), segs, element)
+
+
+def _convex_element(mesh: ClosedMesh, body: _Convex, x: np.ndarray) -> BodyElement:
+    """:func:`element_on_mesh` for a point ``x`` of a convex solid's surface, by the planes it
+    lies on (within 10³ tolerances, as there): none, one, two (the edge of the two planes)
+    or three and more (the nearest vertex)."""
+    within = 1e3 * mesh.tol
+    px, py, pz = (float(c) for c in x)
+    on = [(n, d) for n, d in zip(body.normals, body.offsets)
+          if abs(n[0] * px + n[1] * py + n[2] * pz - d) <= within]
+    if not on:
+        return BodyElement("interior", np.zeros((0, 3)))
+    if len(on) == 1:
+        return BodyElement("face", np.zeros((0, 3)))
+    if len(on) >= 3:
+        nearest = min(body.vertices, key=lambda v: (v[0] - px) ** 2 + (v[1] - py) ** 2
+                      + (v[2] - pz) ** 2)
+        return BodyElement("vertex", np.array([nearest]))
+    ends = [v for v in body.vertices
+            if all(abs(n[0] * v[0] + n[1] * v[1] + n[2] * v[2] - d) <= within for n, d in on)]
+    if len(ends) != 2:                       # not a plain edge (rounding): ask the faces
+        return element_on_mesh(mesh, MinSpeedSet("point", x[None], 0.0, np.zeros((0, 2, 3))))
+    return BodyElement("edge", np.array(ends))
 
 
 # --------------------------------------------------------------------------- points of the body

@@ -12,15 +12,18 @@ import math
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from kinematics.bodyset import (
+    BodyElement,
     DegenerateMeshError,
     EmptyMeshError,
     MinSpeedSet,
     OpenMeshError,
     ZeroAxisDirectionError,
+    _mesh_min_speed_set,
+    _validate_axis,
     closed_mesh,
     min_speed_set,
 )
@@ -755,3 +758,48 @@ def test_faces_near_a_point_are_those_within_the_point_triangle_distance(seed, s
         dist = _point_triangle_distance(np.repeat(x[None], len(f), 0), v[f])
         clear = np.abs(dist - within) > 1e-9 * scale  # not on the boundary of the test
         assert np.array_equal(_faces_near(geo, x, within)[clear], (dist <= within)[clear])
+
+
+# --------------------------------------------------------------------------- the convex method
+
+
+def corner_rows(element) -> list[tuple[float, ...]]:
+    return sorted(tuple(row) for row in np.round(np.asarray(element.corners), 9))
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(shape=st.sampled_from(("box", "tetra")), seed=st.integers(0, 2**32 - 1),
+       log_scale=st.floats(-3, 3), mode=st.sampled_from(MODES))
+@example(shape="box", seed=3082371864, log_scale=0.3822714627843746, mode="edge_parallel")
+def test_the_convex_method_gives_the_general_method_s_set(shape, seed, log_scale, mode):
+    """A box or a tetrahedron is clipped against its face planes; the general method on its
+    triangles gives the same set, distance and element, axes through vertices, along edges and
+    in face planes included."""
+    mesh, a, d = random_case(shape, seed, log_scale, mode)
+    checked = closed_mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+    assert checked.convex is not None
+    size = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+    fast = min_speed_set(checked, None, a, d)
+    general = _mesh_min_speed_set(checked, *_validate_axis(a, d))
+    assert fast.kind == general.kind
+    assert fast.distance == pytest.approx(general.distance, rel=1e-9, abs=1e-9 * size)
+    assert_close(fast.points, general.points, 1e-9 * size)
+    assert fast.segments.shape == general.segments.shape
+    assert fast.element is not None and general.element is not None
+    assert fast.element.kind == general.element.kind
+    scaled = 10.0 ** round(-math.log10(size))  # compare corners at the body's own scale
+    assert corner_rows(BodyElement(fast.element.kind, fast.element.corners * scaled)) == \
+        corner_rows(BodyElement(general.element.kind, general.element.corners * scaled))
+
+
+def test_only_small_convex_solids_take_the_convex_method():
+    def convex(mesh) -> bool:
+        return closed_mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)).convex is not None
+
+    assert convex(unit_cube()) and convex(regular_tetrahedron()) and convex(plate(PLATE))
+    assert not convex(u_shape())                                      # not convex
+    assert not convex(two_boxes())                                    # two solids
+    flat = trimesh.Trimesh(np.array([[*q, 0.0] for q in PLATE]), [[0, 1, 2], [0, 2, 1]],
+                           process=False)
+    assert not convex(flat)                                           # no inside
+    assert not convex(trimesh.creation.icosphere(subdivisions=1))     # 80 planes: numpy's
