@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Collection, Hashable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
@@ -67,6 +68,9 @@ class VectorEntry:
     text: str
     values: np.ndarray
     exact: ExactText | None
+    pieces: tuple[str, ...] | None = None
+    """The texts of the components, when known without reading ``text`` again (a drag's
+    entry: the next drag step needs them)."""
 
 
 def dragged_entry(before: VectorEntry, values: np.ndarray) -> VectorEntry:
@@ -76,10 +80,7 @@ def dragged_entry(before: VectorEntry, values: np.ndarray) -> VectorEntry:
     others back as they were: with them all rounded to four digits, Exercise 8.1's P3 put
     back at z = 0 after a drag left the data incompatible (√3/2 read back as 0.866; found by
     a reviewer)."""
-    try:
-        pieces: list[str] | None = parse_vector_with(before.text, "", str)
-    except ExpressionError:
-        pieces = None
+    pieces = before.pieces if before.pieces is not None else _pieces(before.text)
     shown = without_round_off(values)
     texts = []
     for k, x in enumerate(values):
@@ -87,9 +88,20 @@ def dragged_entry(before: VectorEntry, values: np.ndarray) -> VectorEntry:
         kept = (piece is not None and float(x) == float(before.values[k])
                 and (before.exact is not None or _reads_exactly(piece, float(x))))
         texts.append(piece if kept and piece is not None else format_typable(shown[k]))
-    return VectorEntry(", ".join(texts), np.array(values, dtype=float), None)
+    return VectorEntry(", ".join(texts), np.array(values, dtype=float), None, tuple(texts))
 
 
+@lru_cache(maxsize=512)
+def _pieces(text: str) -> tuple[str, ...] | None:
+    """A vector field's text split into its components' texts (None: not a vector's text).
+    Cached: a drag asks again at every step for the text of the step before."""
+    try:
+        return tuple(parse_vector_with(text, "", str))
+    except ExpressionError:
+        return None
+
+
+@lru_cache(maxsize=512)
 def _reads_exactly(text: str, x: float) -> bool:
     """``text`` (a component of an earlier drag's field) reads back as ``x`` exactly; a typed
     entry's components do by construction (its floats were read from them)."""
