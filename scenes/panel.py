@@ -370,8 +370,9 @@ class Panel:
         order = self.given.order + 0.5 if solve else self._exercise_order
         if self.exercise_folder.order != order:
             self.exercise_folder.order = order
-        for element in (self.reset, self.drag, self.data_folder):
-            element.visible = not solve
+        for element in (self.reset, self.drag, self.data_folder, self.show_handles):
+            if element.visible != (not solve):  # Solve mode: fixed data, no handles
+                element.visible = not solve
         header = HEADER_SOLVE_HTML if solve else HEADER_HTML
         if self.header.content != header:
             self.header.content = header

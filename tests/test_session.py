@@ -389,6 +389,7 @@ def test_app_serves_and_stops(tmp_path: Any) -> None:
 def test_solve_mode_fixes_the_data_and_explore_shows_them(server: viser.ViserServer) -> None:
     with make_session(server, "exercise-8.1") as s:
         assert s.solving and not s.view.gizmos and not s.panel.fields
+        assert not s.panel.show_handles.visible  # no handles to show or hide
         assert s.panel.results_html() == ""
         assert "asked for" in s.panel.given.content
         before = s.state
@@ -399,6 +400,7 @@ def test_solve_mode_fixes_the_data_and_explore_shows_them(server: viser.ViserSer
         assert s.panel.given.content.count("asked for") == 1
         s.to_explore()
         assert s.wait_idle() and not s.solving and s.view.gizmos and s.panel.fields
+        assert s.panel.show_handles.visible
         assert "Velocities compatible" in s.panel.results_html()
         assert s.panel.given.content == ""
         s.to_solve()
