@@ -21,6 +21,7 @@ from scenes.solve_html import (
     UNANSWERED,
     PartProgress,
     answer_html,
+    check_label,
     feedback_html,
     hint_of,
     solution_html,
@@ -134,8 +135,7 @@ class ExercisePanel:
         else:
             field = gui.add_text(label, initial_value="", hint=hint_of(part),
                                  multiline=part.input_kind == "text")
-        check = gui.add_button(f"Check ({part.label})" if part.graded
-                               else f"Done ({part.label}): show the model explanation")
+        check = gui.add_button(check_label(part, PartProgress()))
         check.on_click(self._check(part.label, field))
         reveal = gui.add_button(f"Reveal ({part.label})", color="gray",
                                 hint="Show this part's answer and worked solution")
@@ -181,6 +181,9 @@ class ExercisePanel:
         for label, w in self._parts.items():
             pp = progress[label]
             self._set(w, "feedback", feedback_html(w.part, pp))
+            label_now = check_label(w.part, pp)
+            if w.check.label != label_now:
+                w.check.label = label_now
             if label in earned:
                 typeset = None if answers is None else answers.get(label)
                 if typeset is not None:

@@ -67,6 +67,22 @@ def hint_of(part: Part) -> str:
 # ----------------------------------------------------------------------------- HTML
 
 
+def check_label(part: Part, pp: PartProgress) -> str:
+    """The part's Check button, with the verdict of the last answer checked beside its words:
+    on a small screen the feedback under the buttons may be out of sight, and the button is
+    where the student looks after clicking it (icon and words, never colour alone)."""
+    if not part.graded:
+        return f"Done ({part.label}): show the model explanation"
+    if pp.error is not None:
+        return f"⚠ Cannot read it (see below) · Check ({part.label}) again"
+    g = pp.grade
+    if g is None:
+        return f"Check ({part.label})"
+    if g.correct:
+        return f"✔ Correct · Check ({part.label})"
+    return f"✖ Not right yet (see below) · Check ({part.label}) again"
+
+
 def feedback_html(part: Part, pp: PartProgress) -> str:
     """The verdict of the last answer (icon and words), the attempts, a parse error."""
     out = []

@@ -408,6 +408,26 @@ def test_solve_mode_fixes_the_data_and_explore_shows_them(server: viser.ViserSer
         assert s.attempt is not None and s.attempt.earned() == set()
 
 
+def test_the_check_button_says_the_verdict_of_the_answer_it_checked(
+        server: viser.ViserServer) -> None:
+    """At 1280 × 720 the feedback under a part's buttons can be out of sight: the button the
+    student clicked carries the verdict too, in words with its icon."""
+    with make_session(server, "exercise-8.1") as s:
+        button = s.panel.exercise._parts["a"].check
+        assert button.label == "Check (a)"
+        s.check_part("a", "1, 1, 0")
+        assert s.wait_idle()
+        assert button.label == "✖ Not right yet (see below) · Check (a) again"
+        s.check_part("a", "1, 0")
+        assert s.wait_idle()
+        assert button.label == "⚠ Cannot read it (see below) · Check (a) again"
+        s.check_part("a", "1, 0, 0")
+        assert s.wait_idle()
+        assert button.label == "✔ Correct · Check (a)"
+        assert s.panel.exercise._parts["c"].check.label == "Check (c)"
+        assert s.panel.exercise._parts["b"].check.label.startswith("Done (b)")
+
+
 def test_derivation_is_computed_only_while_shown(server: viser.ViserServer,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     import scenes.session as session_module
