@@ -305,6 +305,14 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
 
 
+def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors: the same products as np.cross, without its cost per call
+    (a plate's slowest points take a few of them at every drag step)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def _frame_along(e: np.ndarray) -> np.ndarray:
     """The columns (u, w, e) of a right-handed orthonormal frame whose third axis is the unit
     vector ``e``: u = e × h / ‖e × h‖, h the coordinate axis along e's smallest component
@@ -873,7 +881,7 @@ def sphere_min_speed_set(sphere: Sphere, axis_point: np.ndarray,
 def _unit_normal_to(e: np.ndarray) -> np.ndarray:
     helper = np.zeros(3)
     helper[int(np.argmin(np.abs(e)))] = 1.0
-    u = np.cross(e, helper)
+    u = _cross3(e, helper)
     return u / np.linalg.norm(u)
 
 
@@ -910,7 +918,7 @@ def polygon_min_speed_set(polygon: Polygon, axis_point: np.ndarray,
     tol = RELATIVE_TOLERANCE * size
     n = np.zeros(3)
     for i in range(1, k - 1):
-        n += np.cross(P[i] - P[0], P[i + 1] - P[0])
+        n += _cross3(P[i] - P[0], P[i + 1] - P[0])
     nn = float(np.linalg.norm(n))
     if not nn > tol * size:
         raise DegenerateMeshError("the plate's corners are collinear: it has no area", "corners")
@@ -919,7 +927,7 @@ def polygon_min_speed_set(polygon: Polygon, axis_point: np.ndarray,
     face = BodyElement("face", P.copy())
 
     def inside(x: np.ndarray) -> bool:
-        return all(float(np.cross(P[(i + 1) % k] - P[i], x - P[i]) @ n) >= -tol * size
+        return all(float(_cross3(P[(i + 1) % k] - P[i], x - P[i]) @ n) >= -tol * size
                    for i in range(k))
 
     en = float(e @ n)
@@ -933,7 +941,7 @@ def polygon_min_speed_set(polygon: Polygon, axis_point: np.ndarray,
         ts: list[float] = []
         for i in range(k):
             p, q = P[i], P[(i + 1) % k]
-            m = np.cross(e, n)                        # in-plane normal of the line
+            m = _cross3(e, n)                         # in-plane normal of the line
             fp, fq = float((p - base) @ m), float((q - base) @ m)
             if abs(fp) <= tol and abs(fq) <= tol:
                 ts += [float((p - base) @ e), float((q - base) @ e)]
