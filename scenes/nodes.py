@@ -120,6 +120,11 @@ class Node:
     def anchor(self) -> str | None:
         return self._want.get("anchor")
 
+    def drawn(self, name: str) -> Any:
+        """A property as the browser has it (last sent; None if never sent). Exact for the
+        tuples, floats and strings nodes hold (their keys are the values themselves)."""
+        return self._sent.get(name) if self._sent_show else None
+
     @property
     def handle(self) -> Any:
         """The viser handle (None until the node was first shown)."""

@@ -17,6 +17,7 @@ changed (:data:`BLOCK_KEYS` orders them); :func:`results_html` joins them into o
 from __future__ import annotations
 
 import html
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
@@ -188,20 +189,19 @@ class Magnitudes:
     value below :data:`~kinematics.decimals.ROUND_OFF` of it is round-off and is shown as 0)."""
 
     def __init__(self, state: State) -> None:
+        # On Python floats: a handful of 3-vectors, at every drag step (numpy's cost per
+        # call would be most of it).
         def largest(kind: str) -> float:
-            arr = state.array(kind)
-            if arr is None or len(arr) == 0:
-                return 0.0
-            norms = np.linalg.norm(np.asarray(arr, float), axis=1)
-            norms = norms[np.isfinite(norms)]
-            return float(norms.max()) if len(norms) else 0.0
+            return _largest_norm(state.array(kind))
 
         pts = state.array("points")
         spread = 0.0
         if pts is not None and len(pts):
-            pts = np.asarray(pts, float)
-            spread = float(np.max(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
-            spread = max(spread, float(np.max(np.abs(pts))))
+            rows = np.asarray(pts, float).tolist()
+            n = len(rows)
+            mx, my, mz = (sum(r[k] for r in rows) / n for k in range(3))
+            spread = max(math.hypot(x - mx, y - my, z - mz) for x, y, z in rows)
+            spread = max(spread, max(abs(c) for r in rows for c in r))
         self.length = spread
         self.speed = largest("velocities")
         self.acceleration = largest("accelerations")
@@ -210,6 +210,17 @@ class Magnitudes:
         self.omega = per_length(self.speed)
         self.omega_dot = per_length(self.acceleration)
         self.force = per_length(self.moment)
+
+
+def _largest_norm(arr: np.ndarray | None) -> float:
+    """The largest finite norm of the rows of ``arr`` (0 for none)."""
+    best = 0.0
+    if arr is not None:
+        for x, y, z in np.asarray(arr, float).tolist():
+            norm = math.hypot(x, y, z)
+            if norm > best and math.isfinite(norm):
+                best = norm
+    return best
 
 
 def _trace_cell(tf: TraceForm, value: np.ndarray | None, exact: ExactValue | None, unit: str,

@@ -852,15 +852,13 @@ class View:
                 node.hide()
                 continue
             node.show(anchor="center-center")
-            now = node.position
-            if now == position:
-                continue
-            if now is not None:
+            now = node.drawn("position")  # where the browser draws it (not the anchor's
+            if now is not None and now != position:  # spot an update has just set)
                 seen = self.projection.to_screen(now)
                 cx, cy = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
                 if seen is not None and abs(seen[0] - cx) <= MOVED_PX and abs(
                         seen[1] - cy) <= MOVED_PX:
-                    continue
+                    position = now
             node.set(position=position)
 
     def _leaders(self, labels: Sequence[Label], layout: Layout) -> None:
