@@ -102,6 +102,8 @@ GizmoCallback = Callable[[int, np.ndarray, str], None]
 BODY_EDGE = (110, 125, 140)
 DIAMOND = (0.9238795, 0.2705981, 0.2705981, 0.0)
 """A cube turned 45° about (1, 1, 0): seen as a diamond (the marks of named body points)."""
+_UNKNOWN: Any = object()
+"""A leader not worked out yet (None is a worked-out "no leader")."""
 MOVED_PX = 0.5
 """A label whose new spot is within this much of where the browser draws it is not sent."""
 MARK = (150, 150, 150)
@@ -875,7 +877,9 @@ class View:
             if box is None:
                 continue
             key = (label, box)  # the same label in the same box: the same leader, if any
-            seg = known[key] if key in known else self._leader(label, box)
+            seg = known.get(key, _UNKNOWN)  # one hash of a Label: its fields, each time
+            if seg is _UNKNOWN:
+                seg = self._leader(label, box)
             kept[key] = seg
             if seg is not None:
                 segs.append(seg)
