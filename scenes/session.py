@@ -985,9 +985,12 @@ class Session:
         assert self.state is not None
         self.results = compute(self.state, self._body)
         with self.client.atomic():
+            # As the preset was shown: no handles and the points' own camera in Solve mode
+            # (a handle at an arrow tip, or a view along ω, would give an answer away).
             self.view.build(self.state, self._body.mesh if self._body is not None else None,
-                            self.drag_mode, marks=self.presets[self.state.preset_id].marks)
-            self.view.fit_to_results(self.results)
+                            self.drag_mode, handles=not self.solving,
+                            marks=self.presets[self.state.preset_id].marks)
+            self.view.fit_to_results(self.results, solve=self.solving)
             self._render()
 
     def drag_modes(self) -> list[str]:

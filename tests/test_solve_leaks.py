@@ -334,6 +334,13 @@ def test_nothing_answering_a_part_is_sent_before_it_is_earned(app_server: Server
             omega = [n for n in client.model.arrows() if n.endswith("_omega")]
             assert all(len(client.model.arrows()[n]) == 0 for n in omega), preset_id
             assert not client.model.gizmos(), f"{preset_id}: drag handles in Solve mode"
+            # Presentation mode draws the scene again, as Solve mode drew it: a drag handle
+            # at the tip of an asked-for arrow would show where the arrow ends.
+            await click(client, "Presentation mode")
+            assert not client.model.gizmos(), f"{preset_id}: drag handles when presenting"
+            assert label_texts(rec) <= allowed, (preset_id, label_texts(rec) - allowed)
+            assert velocity_arrow_count(client, preset) == int(
+                sum(drawn & np.asarray(preset.given[main]))), preset_id
 
             earned: set[str] = set()
             for k, part in enumerate(parts):
