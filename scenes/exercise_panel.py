@@ -11,6 +11,7 @@ Every element's HTML is sent only when it changes.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -123,7 +124,7 @@ class ExercisePanel:
 
     def _part(self, part: Part) -> _PartWidgets:
         gui = self.gui
-        question = gui.add_html(_question_html(part))
+        question = gui.add_html(sys.intern(_question_html(part)))  # one copy for every tab
         label = f"({part.label}) answer"
         field: Any
         if part.input_kind == "yes_no":
@@ -201,7 +202,7 @@ class ExercisePanel:
         if w.sent.get(key, "") == html:
             return
         handle = w.feedback if key == "feedback" else w.solution
-        handle.content = html
+        handle.content = sys.intern(html)  # the tabs that earned the same part share it
         w.sent[key] = html
 
     def labels(self) -> list[str]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import re
+import sys
 import threading
 import time
 from collections import deque
@@ -145,7 +146,7 @@ class Panel:
         self.gui = gui = client.gui
         self.callbacks = callbacks
         self.units = Units(None)
-        self.option_to_id = {preset_option(p): pid for pid, p in presets.items()}
+        self.option_to_id = {sys.intern(preset_option(p)): pid for pid, p in presets.items()}
         self.id_to_option = {pid: opt for opt, pid in self.option_to_id.items()}
         try:
             gui.configure_theme(control_width="large", show_share_button=False,
@@ -386,7 +387,8 @@ class Panel:
         self.show_acc.visible = "accelerations" in state.vectors and not solve
         set_value(self.show_acc, show_accelerations)
         # Solve mode: the questions are the exercise section's, one per part (not twice).
-        self.about.content = about_html(preset, solutions=not solve, questions=not solve)
+        self.about.content = sys.intern(about_html(preset, solutions=not solve,
+                                                   questions=not solve))
         self.errors.content = self._errors_html = ""
         self._show_acc_sent = show_accelerations
         for handle in self.fields.values():
@@ -534,7 +536,10 @@ class Panel:
             self.derivation.content = self._derivation_html = html
 
     def _show_blocks(self, blocks: Sequence[tuple[str, str]]) -> None:
-        wanted = {key: f'<div class="{RESULTS_CLASS}">{html}</div>' for key, html in blocks}
+        # Interned: the tabs showing the same results hold one copy of each block's HTML
+        # (freed with the last tab that shows it).
+        wanted = {key: sys.intern(f'<div class="{RESULTS_CLASS}">{html}</div>')
+                  for key, html in blocks}
         for key in self._blocks.keys() - wanted.keys():
             if self._block_html[key]:
                 self._blocks[key].content = self._block_html[key] = ""

@@ -428,6 +428,31 @@ def test_the_check_button_says_the_verdict_of_the_answer_it_checked(
         assert s.panel.exercise._parts["b"].check.label.startswith("Done (b)")
 
 
+def test_tabs_showing_the_same_preset_share_one_copy_of_its_html(
+        server: viser.ViserServer) -> None:
+    """A class of idle tabs on one preset holds its results, its Problem text and its
+    parts' questions once, not once per tab (the memory per idle tab, issue 7)."""
+    with make_session(server, "exercise-8.2") as first:
+        first.to_explore()
+        assert first.wait_idle()
+        second = Session(FakeClient(server), PRESETS, "exercise-8.2")  # type: ignore[arg-type]
+        try:
+            second.to_explore()
+            assert second.wait_idle()
+            assert first.panel._block_html.keys() == second.panel._block_html.keys()
+            for key, html in first.panel._block_html.items():
+                assert html == second.panel._block_html[key]
+                assert html is second.panel._block_html[key], key
+            assert first.panel.about.content is second.panel.about.content
+            assert first.panel.id_to_option["exercise-8.2"] is \
+                second.panel.id_to_option["exercise-8.2"]
+            for label, part in first.panel.exercise._parts.items():
+                other = second.panel.exercise._parts[label]
+                assert part.question.content is other.question.content
+        finally:
+            second.close()
+
+
 def test_derivation_is_computed_only_while_shown(server: viser.ViserServer,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     import scenes.session as session_module
