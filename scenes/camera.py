@@ -84,6 +84,27 @@ def css_size(width: float, height: float) -> tuple[float, float]:
     return width / ratio, height / ratio
 
 
+DPR_STEPS = (0.875, 0.75)
+"""viser lowers the canvas's pixel ratio to the device's × 0.875, then × 0.75, when frames are
+slow (``AdaptiveDprMonitor`` in its ``App.tsx``), and raises it back when they are fast: the
+same page then reports a canvas of that fraction of its size."""
+
+
+def at_full_ratio(width: float, height: float, widest: tuple[float, float]
+                  ) -> tuple[float, float]:
+    """The canvas ``width`` × ``height`` (device px) as it is at the device's pixel ratio:
+    ``widest``, the largest canvas the page has reported, when this one is that canvas at one
+    of viser's lowered ratios (:data:`DPR_STEPS`, to a pixel of rounding in each direction),
+    else itself (a window made smaller). Labels are sized in CSS px: laid out on a canvas
+    reported at 0.875 of its size they were taken to be 14 % larger than drawn, and pushed
+    away from what they name (found by a reviewer in presentation mode)."""
+    full_w, full_h = widest
+    for step in DPR_STEPS:
+        if abs(width - step * full_w) <= 2.0 and abs(height - step * full_h) <= 2.0:
+            return full_w, full_h
+    return width, height
+
+
 def candidate_views() -> np.ndarray:
     """Unit directions (target → eye) looked at: elevations 15°–60°, every 15° of azimuth."""
     views = []

@@ -30,6 +30,7 @@ from scenes import fastprops
 from scenes.camera import (
     MIN_DISTANCE,
     Screen,
+    at_full_ratio,
     camera_content,
     css_size,
     fit_angular,
@@ -196,6 +197,8 @@ class View:
         self.present = False
         """Presentation mode (a projector): larger labels, thicker arrows, lines and handles
         (takes effect at the next :meth:`build`)."""
+        self._widest_canvas: tuple[float, float] | None = None
+        """The largest canvas (device px) this tab reported (:meth:`_screen_of`)."""
         self.show_handles = True
         """The drag handles are shown (applied at the next :meth:`update`)."""
         self.handles_suspended = False
@@ -549,8 +552,12 @@ class View:
         return Screen(width, height, panel_px(width, self.present))
 
     def _screen_of(self, width: float, height: float) -> Screen:
-        """The screen of a canvas of ``width`` × ``height`` device px as viser reports it."""
-        css_width, css_height = css_size(width, height)
+        """The screen of a canvas of ``width`` × ``height`` device px as viser reports it
+        (at a lowered pixel ratio: as the full canvas, :func:`scenes.camera.at_full_ratio`)."""
+        widest = self._widest_canvas
+        if widest is None or width > widest[0]:
+            self._widest_canvas = widest = (width, height)
+        css_width, css_height = css_size(*at_full_ratio(width, height, widest))
         return Screen(css_width, css_height, panel_px(css_width, self.present))
 
     def _set_camera(self, sc: Scales, content: np.ndarray, direction: np.ndarray) -> None:

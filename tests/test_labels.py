@@ -623,3 +623,35 @@ def test_a_retina_canvas_is_laid_out_in_css_pixels() -> None:
             assert v.screen().width == 1470.0 and v.screen().height == 956.0
     finally:
         server.stop()
+
+
+def test_a_canvas_at_a_lowered_pixel_ratio_is_laid_out_as_the_full_canvas() -> None:
+    """viser draws a slow page at 0.875 or 0.75 of the device's pixel ratio, and reports the
+    smaller canvas: the labels (sized in CSS px) are laid out on the page's own size, not on
+    one 14 % smaller; a window made smaller is itself."""
+    from scenes.camera import at_full_ratio
+    from scenes.view import Viewport
+    from tests.test_session import make_session
+
+    assert at_full_ratio(1680, 945, (1920, 1080)) == (1920, 1080)
+    assert at_full_ratio(1440, 810, (1920, 1080)) == (1920, 1080)
+    assert at_full_ratio(1279, 720, (1462, 823)) == (1462, 823)  # rounded to whole px
+    assert at_full_ratio(1280, 720, (1920, 1080)) == (1280, 720)
+    assert at_full_ratio(1680, 1000, (1920, 1080)) == (1680, 1000)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, "exercise-8.1") as s:
+            v = s.view
+            assert v.projection is not None
+            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
+            fov = 2 * np.arctan(v.projection.tan_half_fov)
+            with s.lock:
+                v.follow_camera(eye, wxyz, fov, 1920, 1080)
+                full = v.viewport
+                assert (full.width, full.height) == (1920.0, 1080.0)
+                assert v.follow_camera(eye, wxyz, fov, 1680, 945) == 0  # nothing moves
+                assert v.viewport == full and v.projection.half_height_px == 540.0
+                v.follow_camera(eye, wxyz, fov, 1280, 720)
+                assert v.viewport == Viewport(1280.0, 720.0, right_limit=v.viewport.right_limit)
+    finally:
+        server.stop()
