@@ -38,6 +38,11 @@ if TYPE_CHECKING:
 MODE_SOLVE_HTML = (
     '<div class="k8-mode" data-mode="solve"><b>✎ Solve mode</b> — only the given data are '
     "shown. Answer each part, then Check; Reveal shows its worked solution.</div>")
+DATA_CHANGED_HTML = (
+    '<div class="k8-mode" data-mode="changed" role="status"><b>⚠ Not the exercise\'s data</b>'
+    " — the data were edited: the answers and worked solutions below are for the exercise's "
+    "own data. <i>Reset to preset</i> brings them back.</div>")
+"""Explore, after an edit or a drag: the parts' answers no longer describe the scene."""
 MODE_EXPLORE_HTML = (
     '<div class="k8-mode" data-mode="explore"><b>🔍 Explore</b> — everything is shown; drag the '
     "handles or edit the data.</div>")
@@ -87,12 +92,14 @@ class ExercisePanel:
         self._handles: list[Any] = []
         self._parts: dict[str, _PartWidgets] = {}
         self.explore_mode = False
+        self._changed: fastprops.LazyHtml | None = None
 
     def clear(self) -> None:
         for handle in self._handles:
             handle.remove()
         self._handles = []
         self._parts = {}
+        self._changed = None
 
     def build(self, preset: Preset, explore: bool) -> None:
         """One block per part of ``preset``; the folder is hidden for a preset without."""
@@ -105,6 +112,8 @@ class ExercisePanel:
         with self.folder:
             self._handles.append(gui.add_html(MODE_EXPLORE_HTML if explore else MODE_SOLVE_HTML))
             if explore:
+                self._changed = fastprops.LazyHtml(gui, self.folder)
+                self._handles.append(self._changed)
                 back = gui.add_button("Back to Solve (start again)", icon=None,
                                       hint="Hide the results and answer the parts yourself")
                 back.on_click(self._clicked(self.callbacks.solve))
@@ -174,11 +183,15 @@ class ExercisePanel:
     # ---- per update ----------------------------------------------------------------------
 
     def update(self, progress: Mapping[str, PartProgress], earned: Collection[str],
-               answers: Mapping[str, str] | None = None) -> None:
+               answers: Mapping[str, str] | None = None, *, data_changed: bool = False
+               ) -> None:
         """Show the attempt (:class:`scenes.solve.Attempt`'s progress and earned parts):
         verdicts, attempts, and the earned parts' answers and solutions — ``answers[label]``
         as a worker typeset them, else (not arrived yet) the decimals — (only what changed
-        is sent)."""
+        is sent). ``data_changed``: the data on screen are no longer the exercise's (Explore):
+        a note says the answers are for the exercise's own data."""
+        if self._changed is not None:
+            self._changed.content = DATA_CHANGED_HTML if data_changed else ""
         for label, w in self._parts.items():
             pp = progress[label]
             self._set(w, "feedback", feedback_html(w.part, pp))

@@ -307,6 +307,10 @@ class _Snap:
 _Input = Any  # one of the input types above, or a drag mode (str) / show-acc flag (bool)
 
 
+def _same_values(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    return (a is None) == (b is None) and (a is None or np.array_equal(a, b))
+
+
 class Session:
     """One browser tab: its state, its scene (:class:`View`) and its panel (:class:`Panel`)."""
 
@@ -323,6 +327,8 @@ class Session:
         """Held while inputs are applied and rendered (by one thread at a time)."""
         self.closed = False
         self.state: State | None = None
+        self._opened: State | None = None
+        """The state the preset opened with (:meth:`_data_changed`)."""
         self.results: Results | None = None
         self.exact: ExactForms | None = None
         self.exact_pending = False
@@ -731,7 +737,10 @@ class Session:
                 self._stop_motion()
                 render = True
             if isinstance(item, _Preset):
-                self._apply_preset(item.preset_id or self.state.preset_id)
+                if item.preset_id is None:  # Reset to preset: the data, not the mode
+                    self._apply_preset(self.state.preset_id, attempt=self.attempt)
+                else:
+                    self._apply_preset(item.preset_id)
                 recompute = render = schedule_exact = False  # done by the load itself
             elif isinstance(item, _Mode):
                 if item.epoch == self._epoch and self.attempt is not None:
@@ -938,7 +947,7 @@ class Session:
             log.exception("cannot build the body of preset %s", preset_id)
             self._body = None
         self._epoch += 1
-        self.state = state_from_preset(preset)
+        self.state = self._opened = state_from_preset(preset)
         self.errors.clear()
         self._dragging = None  # the old handles are gone, and their "end" events with them
         # A preset that gives accelerations is about them: show them from the start.
@@ -1471,7 +1480,8 @@ class Session:
             if self.attempt is not None:
                 self.panel.exercise.update(
                     self.attempt.progress, self.attempt.earned(),
-                    None if self.typeset is None else self.typeset.answers)
+                    None if self.typeset is None else self.typeset.answers,
+                    data_changed=self._data_changed())
             self.panel.show_given(
                 given_html(self.attempt.preset, frame.solve.given,
                            None if self.typeset is None else self.typeset.given)
@@ -1483,6 +1493,19 @@ class Session:
             self.snap_panel.show(None if self.solving else self._incompatible(),
                                  None if self._snap_undo is None else self._snap_undo[1])
         self.renders += 1
+
+    def _data_changed(self) -> bool:
+        """The data on screen are not the preset's as it opened (an edit, a drag, a point
+        added, a motion driven, the frame turned), whatever their text says."""
+        now, opened = self.state, self._opened
+        if now is None or opened is None or now is opened:
+            return False
+        if now.labels != opened.labels or now.vectors.keys() != opened.vectors.keys():
+            return True
+        if not _same_values(now.fixed_point, opened.fixed_point):
+            return True
+        return any(not _same_values(a.values, b.values) for kind in now.vectors
+                   for a, b in zip(now.vectors[kind], opened.vectors[kind]))
 
     def _new_exact(self) -> None:
         """The data changed: exact forms computed (or being computed) for the old are stale;

@@ -438,11 +438,14 @@ def test_tabs_showing_the_same_preset_share_one_copy_of_its_html(
         second = Session(FakeClient(server), PRESETS, "exercise-8.2")  # type: ignore[arg-type]
         try:
             second.to_explore()
-            assert second.wait_idle()
-            assert first.panel._block_html.keys() == second.panel._block_html.keys()
-            for key, html in first.panel._block_html.items():
-                assert html == second.panel._block_html[key]
-                assert html is second.panel._block_html[key], key
+            assert first.wait_exact() and second.wait_exact()  # both with the exact forms
+            assert first.wait_idle() and second.wait_idle()
+            shown = {key: html for key, html in first.panel._block_html.items() if html}
+            other = {key: html for key, html in second.panel._block_html.items() if html}
+            assert shown.keys() == other.keys() and shown
+            for key, html in shown.items():
+                assert html == other[key]
+                assert html is other[key], key
             assert first.panel.about.content is second.panel.about.content
             assert first.panel.id_to_option["exercise-8.2"] is \
                 second.panel.id_to_option["exercise-8.2"]
@@ -451,6 +454,37 @@ def test_tabs_showing_the_same_preset_share_one_copy_of_its_html(
                 assert part.question.content is other.question.content
         finally:
             second.close()
+
+
+def test_an_exercise_s_answers_say_so_when_the_data_on_screen_are_not_its_own(
+        server: viser.ViserServer) -> None:
+    """Explore shows every part's answer; once the data are edited the answers no longer
+    describe the scene (Exercise 8.2: 'yes' under '✖ Velocities incompatible', found by a
+    reviewer), and a note says whose data they are for until the data are the exercise's
+    again."""
+    from scenes.exercise_panel import DATA_CHANGED_HTML
+
+    with make_session(server, "exercise-8.2") as s:
+        s.to_explore()
+        assert s.wait_idle()
+        note = s.panel.exercise._changed
+        assert note is not None and note.content == ""
+        original = s.state.vectors["velocities"][1].text
+        s.edit_field("velocities", 1, "0, 0, 0")
+        assert s.wait_idle() and note.content == DATA_CHANGED_HTML
+        assert "Not the exercise's data" in note.content
+        s.edit_field("velocities", 1, original)  # typed back: its own data again
+        assert s.wait_idle() and note.content == ""
+        tip = s.view.gizmo_position("velocities", 0, s.state)
+        fire_gizmo(s, 0, tip, "start")
+        fire_gizmo(s, 0, tip + 0.1, "update")
+        fire_gizmo(s, 0, tip + 0.1, "end")
+        assert s.wait_idle() and note.content == DATA_CHANGED_HTML
+        s.reset()  # the exercise's data again, still in Explore
+        assert s.wait_idle() and not s.solving and s.panel.exercise._changed is not None
+        assert s.panel.exercise._changed.content == ""
+        s.to_solve()
+        assert s.wait_idle() and s.panel.exercise._changed is None  # Solve: fixed data
 
 
 def test_derivation_is_computed_only_while_shown(server: viser.ViserServer,
