@@ -308,7 +308,9 @@ _Input = Any  # one of the input types above, or a drag mode (str) / show-acc fl
 
 
 def _same_values(a: np.ndarray | None, b: np.ndarray | None) -> bool:
-    return (a is None) == (b is None) and (a is None or np.array_equal(a, b))
+    if a is None or b is None:
+        return a is b
+    return bool(np.array_equal(a, b))
 
 
 class Session:
