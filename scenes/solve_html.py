@@ -79,7 +79,7 @@ def check_label(part: Part, pp: PartProgress) -> str:
     if g is None:
         return f"Check ({part.label})"
     if g.correct:
-        return f"✔ Correct · Check ({part.label})"
+        return f"✔ Correct ({part.label})"  # not "Check": a reviewer read it as a request
     return f"✖ Not right yet (see below) · Check ({part.label}) again"
 
 

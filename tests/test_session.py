@@ -423,7 +423,7 @@ def test_the_check_button_says_the_verdict_of_the_answer_it_checked(
         assert button.label == "⚠ Cannot read it (see below) · Check (a) again"
         s.check_part("a", "1, 0, 0")
         assert s.wait_idle()
-        assert button.label == "✔ Correct · Check (a)"
+        assert button.label == "✔ Correct (a)"
         assert s.panel.exercise._parts["c"].check.label == "Check (c)"
         assert s.panel.exercise._parts["b"].check.label.startswith("Done (b)")
 
