@@ -5,6 +5,9 @@ and a viewport. Plus the layout the app really produces for every preset.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
 
 import numpy as np
 import pytest
@@ -19,6 +22,7 @@ from scenes.labels import (
     Headline,
     Label,
     Projection,
+    Vec3,
     Viewport,
     carry_layout,
     label_size,
@@ -598,31 +602,38 @@ def test_a_label_named_at_another_of_its_spots_is_carried_by_that_spot() -> None
     assert carry_layout(layout, before, back, CAMERA, VIEWPORT) is None
 
 
+@contextmanager
+def opening_camera(preset_id: str) -> Iterator[tuple[Any, Vec3, Any, float]]:
+    """A session on ``preset_id`` and its opening camera (eye, wxyz, fov), as a browser would
+    report it back."""
+    from tests.test_session import make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with make_session(server, preset_id) as s:
+            p = s.view.projection
+            assert p is not None
+            yield s, p.eye, camera_wxyz(p), float(2 * np.arctan(p.tan_half_fov))
+    finally:
+        server.stop()
+
+
 def test_a_retina_canvas_is_laid_out_in_css_pixels() -> None:
     """viser reports the canvas in device pixels; labels and the panel are sized in CSS px.
     A canvas of 2940 × 1912 device px (a retina laptop's browser) is laid out as the
     1470 × 956 CSS px it shows; a 1920 × 1080 canvas as itself."""
     from scenes.camera import css_size
     from scenes.view import Viewport
-    from tests.test_session import make_session
 
     assert css_size(2940, 1912) == (1470, 956) and css_size(1920, 1080) == (1920, 1080)
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        with make_session(server, "exercise-8.13") as s:
-            v = s.view
-            assert v.projection is not None
-            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
-            fov = 2 * np.arctan(v.projection.tan_half_fov)
-            with s.lock:
-                assert v.follow_camera(eye, wxyz, fov, 2940, 1912) > 0
-                assert v.viewport == Viewport(1470.0, 956.0,
-                                              right_limit=v.viewport.right_limit)
-                assert v.projection.half_height_px == 478.0
-            s.client.camera.image_width, s.client.camera.image_height = 2940, 1912
-            assert v.screen().width == 1470.0 and v.screen().height == 956.0
-    finally:
-        server.stop()
+    with opening_camera("exercise-8.13") as (s, eye, wxyz, fov):
+        v = s.view
+        with s.lock:
+            assert v.follow_camera(eye, wxyz, fov, 2940, 1912) > 0
+            assert v.viewport == Viewport(1470.0, 956.0, right_limit=v.viewport.right_limit)
+            assert v.projection is not None and v.projection.half_height_px == 478.0
+        s.client.camera.image_width, s.client.camera.image_height = 2940, 1912
+        assert v.screen().width == 1470.0 and v.screen().height == 956.0
 
 
 def test_a_canvas_at_a_lowered_pixel_ratio_is_laid_out_as_the_full_canvas() -> None:
@@ -631,27 +642,20 @@ def test_a_canvas_at_a_lowered_pixel_ratio_is_laid_out_as_the_full_canvas() -> N
     one 14 % smaller; a window made smaller is itself."""
     from scenes.camera import at_full_ratio
     from scenes.view import Viewport
-    from tests.test_session import make_session
 
     assert at_full_ratio(1680, 945, (1920, 1080)) == (1920, 1080)
     assert at_full_ratio(1440, 810, (1920, 1080)) == (1920, 1080)
     assert at_full_ratio(1279, 720, (1462, 823)) == (1462, 823)  # rounded to whole px
     assert at_full_ratio(1280, 720, (1920, 1080)) == (1280, 720)
     assert at_full_ratio(1680, 1000, (1920, 1080)) == (1680, 1000)
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    try:
-        with make_session(server, "exercise-8.1") as s:
-            v = s.view
+    with opening_camera("exercise-8.1") as (s, eye, wxyz, fov):
+        v = s.view
+        with s.lock:
+            v.follow_camera(eye, wxyz, fov, 1920, 1080)
+            full = v.viewport
+            assert (full.width, full.height) == (1920.0, 1080.0)
+            assert v.follow_camera(eye, wxyz, fov, 1680, 945) == 0  # nothing moves
             assert v.projection is not None
-            eye, wxyz = v.projection.eye, camera_wxyz(v.projection)
-            fov = 2 * np.arctan(v.projection.tan_half_fov)
-            with s.lock:
-                v.follow_camera(eye, wxyz, fov, 1920, 1080)
-                full = v.viewport
-                assert (full.width, full.height) == (1920.0, 1080.0)
-                assert v.follow_camera(eye, wxyz, fov, 1680, 945) == 0  # nothing moves
-                assert v.viewport == full and v.projection.half_height_px == 540.0
-                v.follow_camera(eye, wxyz, fov, 1280, 720)
-                assert v.viewport == Viewport(1280.0, 720.0, right_limit=v.viewport.right_limit)
-    finally:
-        server.stop()
+            assert v.viewport == full and v.projection.half_height_px == 540.0
+            v.follow_camera(eye, wxyz, fov, 1280, 720)
+            assert v.viewport == Viewport(1280.0, 720.0, right_limit=v.viewport.right_limit)
