@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import vec3
 from .errors import InputError
 
 __all__ = [
@@ -308,9 +309,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b of two 3-vectors: the same products as np.cross, without its cost per call
     (a plate's slowest points take a few of them at every drag step)."""
-    a0, a1, a2 = a.tolist()
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    return np.array(vec3.cross(a.tolist(), b.tolist()))
 
 
 def _frame_along(e: np.ndarray) -> np.ndarray:
@@ -719,7 +718,7 @@ def _convex_element(mesh: ClosedMesh, body: _Convex, x: np.ndarray) -> BodyEleme
     within = 1e3 * mesh.tol
     px, py, pz = (float(c) for c in x)
     on = [(n, d) for n, d in zip(body.normals, body.offsets)
-          if abs(n[0] * px + n[1] * py + n[2] * pz - d) <= within]
+          if abs(vec3.dot(n, (px, py, pz)) - d) <= within]
     if not on:
         return BodyElement("interior", np.zeros((0, 3)))
     if len(on) == 1:
@@ -728,8 +727,7 @@ def _convex_element(mesh: ClosedMesh, body: _Convex, x: np.ndarray) -> BodyEleme
         nearest = min(body.vertices, key=lambda v: (v[0] - px) ** 2 + (v[1] - py) ** 2
                       + (v[2] - pz) ** 2)
         return BodyElement("vertex", np.array([nearest]))
-    ends = [v for v in body.vertices
-            if all(abs(n[0] * v[0] + n[1] * v[1] + n[2] * v[2] - d) <= within for n, d in on)]
+    ends = [v for v in body.vertices if all(abs(vec3.dot(n, v) - d) <= within for n, d in on)]
     if len(ends) != 2:                       # not a plain edge (rounding): ask the faces
         return element_on_mesh(mesh, MinSpeedSet("point", x[None], 0.0, np.zeros((0, 2, 3))))
     return BodyElement("edge", np.array(ends))

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from kinematics import Analysis, Compatibility, Note, NoteCode, TraceForm, WrenchAnalysis
+from kinematics import Analysis, Compatibility, Note, NoteCode, TraceForm, WrenchAnalysis, vec3
 from kinematics.decimals import format_float, without_round_off
 
 if TYPE_CHECKING:
@@ -199,8 +199,8 @@ class Magnitudes:
         if pts is not None and len(pts):
             rows = np.asarray(pts, float).tolist()
             n = len(rows)
-            mx, my, mz = (sum(r[k] for r in rows) / n for k in range(3))
-            spread = max(math.hypot(x - mx, y - my, z - mz) for x, y, z in rows)
+            mean = tuple(sum(r[k] for r in rows) / n for k in range(3))
+            spread = max(vec3.norm(vec3.sub(r, mean)) for r in rows)
             spread = max(spread, max(abs(c) for r in rows for c in r))
         self.length = spread
         self.speed = largest("velocities")
@@ -216,8 +216,8 @@ def _largest_norm(arr: np.ndarray | None) -> float:
     """The largest finite norm of the rows of ``arr`` (0 for none)."""
     best = 0.0
     if arr is not None:
-        for x, y, z in np.asarray(arr, float).tolist():
-            norm = math.hypot(x, y, z)
+        for row in np.asarray(arr, float).tolist():
+            norm = vec3.norm(row)
             if norm > best and math.isfinite(norm):
                 best = norm
     return best
