@@ -201,9 +201,13 @@ def main(argv: list[str] | None = None) -> int:
     # computed ahead at low priority, so a tab opening on one gets them in its first render.
     # Then the exercises' answers typeset (sent to a tab only for the parts it earned) and
     # every preset's exact derivation ("Show the steps"): ~2 CPU s in all.
-    exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in presets.values())
-    exact_jobs.prefetch(typeset_key(p) for p in presets.values())
-    exact_jobs.prefetch(derivation_key(state_from_preset(p)) for p in presets.values())
+    # The preset a new tab opens on comes first: a class that connects as soon as the server
+    # is up gets its exact forms in the first render, not a second copy of the panel after.
+    opening = presets[args.preset or next(iter(presets))]
+    ordered = [opening, *(p for p in presets.values() if p is not opening)]
+    exact_jobs.prefetch(exact_key(state_from_preset(p)) for p in ordered)
+    exact_jobs.prefetch(typeset_key(p) for p in ordered)
+    exact_jobs.prefetch(derivation_key(state_from_preset(p)) for p in ordered)
 
     sessions: dict[int, Session] = {}
     departed: set[int] = set()

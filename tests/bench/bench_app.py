@@ -7,7 +7,8 @@ Starts ``app.py --port <free>`` and ``tests/bench/minimal_app.py --port <free>``
 (one after the other, never at once) and, for each, drives websocket clients that speak
 viser's protocol (``tests/loadclient.py``), all from this one asyncio process:
 
-- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed),
+- connect: the bytes a new tab receives until it is built and quiet (wire / decompressed;
+  after a first tab has come and gone, so that the exact forms are ready, as in a lecture),
   and the decompressed bytes by message type;
 - drag: one client drags a velocity handle (a pose every 50 ms, as a browser does) while N
   others drag theirs; its latency pose sent → arrow at that pose *and* results HTML changed,
@@ -298,6 +299,14 @@ def by_type(messages: list[dict[str, Any]], top: int = 8) -> str:
 
 
 async def fig_connect(url: str, table: Table, target: str) -> None:
+    # A warm server, as in a lecture: the app's worker processes take about 1.5 s after its
+    # start to deliver the opening preset's exact forms; a tab built before that gets them
+    # as a second copy of the results (about 1.2 KB more), which is not what a tab costs.
+    warm = ViserClient(url)
+    await warm.connect()
+    await warm.wait_ready()
+    await warm.wait_quiet(1.5)
+    await warm.close()
     client = ViserClient(url)
     messages: list[dict[str, Any]] = []
     client.add_listener(lambda frame: messages.extend(frame.messages))
