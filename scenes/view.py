@@ -69,6 +69,7 @@ from scenes.drawing import (
 )
 from scenes.labels import (
     Box,
+    FixedLabel,
     Headline,
     Label,
     Layout,
@@ -113,6 +114,12 @@ they are)."""
 LEADER_PX = 9.0
 """A label whose box is farther than this from its anchor gets a leader line to it."""
 LEADER = (120, 120, 120)
+HANDLE_OBSTACLE_PX = 10.0
+"""The side of the squares along a drag handle's arrows that labels keep clear of (CSS px;
+presentation mode: times ``PRESENT_THICKNESS``, as the handles' lines)."""
+HANDLE_OBSTACLE_STEPS = (0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.0)
+"""Where along a handle's arrow (fractions of its length) those squares sit: close enough
+that a label cannot fit between two of them."""
 DRAG_LAYOUT_INTERVAL = 0.25
 """While a handle is held, the labels are laid out anew at most this often (s); the drag
 steps in between carry each label along with what it names (:func:`carry_layout`). The
@@ -180,7 +187,8 @@ class View:
         """The last update's leader lines by (label, box), for the camera and viewport they
         were drawn for (a drag step leaves most labels where they were)."""
         self._layout_input: tuple[Any, ...] | None = None
-        """The last update's label layout input: (labelled nodes, labels, fixed, headline)."""
+        """The last update's label layout input: (labelled nodes, labels, headline, the drag
+        handles' positions)."""
         self._nodes: list[Node | ArrowBatch] = []
         self._elements: frozenset[str] | None = None
         """Solve mode: the scene elements switched on; None: all (Explore)."""
@@ -737,22 +745,25 @@ class View:
         else:
             self.fixed_marker.hide()
             self.fixed_label.hide()
-        self._place_labels(results, pts)
-
-        changes = sum(node.commit() for node in self._nodes) + self.world_label.commit()
         kind = frame.drag_mode if frame.drag_mode in state.vectors else "points"
         handles = self.show_handles and not self.handles_suspended
+        wheres: list[Vec3] = []
+        for i in range(len(self.gizmos)):
+            if i != frame.dragging:  # the held one keeps its offset: the drag maps back
+                self._gizmo_offset[i] = self._handle_offset(kind, i, state)
+            wheres.append(vec3(self.gizmo_position(kind, i, state)))
+        self._place_labels(results, pts, tuple(wheres) if handles else ())
+
+        changes = sum(node.commit() for node in self._nodes) + self.world_label.commit()
         if handles != self._handles_sent:
             for gizmo in self.gizmos:
                 gizmo.visible = handles
             self._handles_sent = handles
             changes += len(self.gizmos)
-        for i, gizmo in enumerate(self.gizmos):
+        for i, (gizmo, where) in enumerate(zip(self.gizmos, wheres)):
             if i == frame.dragging:
                 self._gizmo_sent[i] = None  # the browser moves it: re-place it afterwards
                 continue
-            self._gizmo_offset[i] = self._handle_offset(kind, i, state)
-            where = vec3(self.gizmo_position(kind, i, state))
             if where != self._gizmo_sent[i]:
                 gizmo.position = where
                 self._gizmo_sent[i] = where
@@ -764,11 +775,13 @@ class View:
     def _size(self, node: Node) -> tuple[float, float]:
         return label_size(node.text, node.scale)
 
-    def _place_labels(self, results: Results, pts: np.ndarray) -> None:
+    def _place_labels(self, results: Results, pts: np.ndarray,
+                      handles: tuple[Vec3, ...] = ()) -> None:
         """Lay the shown labels out so that they do not cover one another and stay on screen,
-        as the camera sees them (:func:`scenes.labels.layout_labels`), and the headline under
-        the drawing. Layout only: it moves labels, never results. Its inputs are frozen
-        values: when they equal the last ones, the last layout is reused."""
+        as the camera sees them (:func:`scenes.labels.layout_labels`), nor the drag handles
+        shown at ``handles``, and the headline under the drawing. Layout only: it moves
+        labels, never results. Its inputs are frozen values: when they equal the last ones,
+        the last layout is reused."""
         if self.projection is None or self.scales is None:
             return
         sc = self.scales
@@ -820,8 +833,26 @@ class View:
 
         nodes = tuple(node for node, _ in movable)
         labels = tuple(label for _, label in movable)
-        self._layout_input = (nodes, labels, headline)
+        self._layout_input = (nodes, labels, headline, handles)
         self._apply_layout()
+
+    def _handle_obstacles(self, handles: tuple[Vec3, ...]) -> tuple[FixedLabel, ...]:
+        """Small squares along the three axis arrows of each drag handle at ``handles``
+        (viser's translation gizmo: an arrow along +x, +y and +z, ``gizmo_scale`` long),
+        for the label layout to keep clear of: on a projector the handles are large, and
+        a label under one cannot be read."""
+        if not handles or self.scales is None:
+            return ()
+        reach = gizmo_scale(self.scales.size, self.present)
+        side = HANDLE_OBSTACLE_PX * (PRESENT_THICKNESS if self.present else 1.0)
+        size = (side, side)
+        out = []
+        for x, y, z in handles:
+            for f in HANDLE_OBSTACLE_STEPS:
+                d = f * reach
+                out += [FixedLabel((x + d, y, z), size), FixedLabel((x, y + d, z), size),
+                        FixedLabel((x, y, z + d), size)]
+        return tuple(out)
 
     def _apply_layout(self) -> None:
         """Lay out the last update's labels for the current camera and say where each goes
@@ -829,8 +860,8 @@ class View:
         ``MOVED_PX`` of where it is drawn now keeps its position (nothing to send)."""
         if self._layout_input is None or self.projection is None:
             return
-        nodes, labels, headline = self._layout_input
-        key = (labels, headline, self.viewport)
+        nodes, labels, headline, handles = self._layout_input
+        key = (labels, headline, self.viewport, handles)
         if (key != self._layout_key or self._layout is None
                 or self._layout_projection is not self.projection):
             carried = None
@@ -844,6 +875,7 @@ class View:
                                        self.projection, self.viewport)
             if carried is None:
                 carried = layout_labels(labels, self.projection, self.viewport,
+                                        fixed=self._handle_obstacles(handles),
                                         headline=headline)
                 self._layout_time = now
             self._layout = carried
@@ -950,7 +982,7 @@ class View:
         # in CI's pixel tests, and is off): the labels follow the camera the browser has.
         self.projection, self.viewport = projection, viewport
         self._apply_layout()
-        nodes, _, headline = self._layout_input
+        nodes, _, headline, _ = self._layout_input
         changes = sum(node.commit() for node in nodes)
         if self.leaders is not None:
             changes += self.leaders.commit()

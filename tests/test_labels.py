@@ -579,8 +579,9 @@ def test_a_drag_lays_labels_out_a_few_times_a_second_and_the_release_in_full(
             assert carried, offsets  # the name moved with its tip
             fire_gizmo(s, 0, tip + 0.002 * 9 * np.array([0.0, 0.3, 1.0]), "end")
             assert v._layout is not None and v._layout_input is not None
-            _, labels, headline = v._layout_input
-            fresh = real(labels, v.projection, v.viewport, headline=headline)
+            _, labels, headline, handles = v._layout_input
+            fresh = real(labels, v.projection, v.viewport, headline=headline,
+                         fixed=v._handle_obstacles(handles))
             assert v._layout.boxes == fresh.boxes and v._layout.labels == fresh.labels
     finally:
         server.stop()
@@ -659,3 +660,65 @@ def test_a_canvas_at_a_lowered_pixel_ratio_is_laid_out_as_the_full_canvas() -> N
             assert v.viewport == full and v.projection.half_height_px == 540.0
             v.follow_camera(eye, wxyz, fov, 1280, 720)
             assert v.viewport == Viewport(1280.0, 720.0, right_limit=v.viewport.right_limit)
+
+
+def shown_label_boxes(v: Any) -> list[tuple[str, Box]]:
+    """(text, screen box) of every label the view shows, centred where the layout put it."""
+    assert v.projection is not None
+    placed = []
+    for h in v.labels:
+        if not h.visible or not h.text:
+            continue
+        px = v.projection.to_screen(h.position)
+        assert px is not None, h.text
+        w, hh = v._size(h)
+        placed.append((h.text, (px[0] - w / 2, px[1] - hh / 2, px[0] + w / 2, px[1] + hh / 2)))
+    return placed
+
+
+@pytest.mark.parametrize("present", [False, True], ids=["normal", "presentation"])
+def test_labels_keep_clear_of_the_drag_handles(present: bool) -> None:
+    """viser's drag handle is three axis arrows (+x, +y, +z) at the arrow's tip: large on a
+    projector, and a label under one cannot be read. In every preset's opening scene
+    (Explore, handles shown), no label covers a square along a handle's arrows; with the
+    handles hidden the squares are gone (the layout keeps clear of nothing there)."""
+    from scenes.drawing import gizmo_scale
+    from scenes.view import HANDLE_OBSTACLE_STEPS
+    from tests.test_session import PRESETS, make_session
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        for pid in PRESETS:
+            with make_session(server, pid) as s:
+                if s.solving:
+                    s.to_explore()
+                    assert s.wait_idle()
+                if present:
+                    s.set_presentation(True)
+                    assert s.wait_idle()
+                v = s.view
+                assert v.projection is not None and v.scales is not None
+                assert v.present == present
+                handles = v._layout_input[3]
+                assert len(handles) == len(v.gizmos) >= 3, pid
+                for at_, gizmo in zip(handles, v.gizmos):
+                    assert at_ == pytest.approx(tuple(gizmo.position.tolist()), rel=1e-12)
+                squares = v._handle_obstacles(handles)
+                assert len(squares) == 3 * len(HANDLE_OBSTACLE_STEPS) * len(handles)
+                reach = gizmo_scale(v.scales.size, present)
+                tip = handles[-1]  # the last handle's squares come last, its tips last
+                assert squares[-3].position == pytest.approx((tip[0] + reach, tip[1], tip[2]))
+                boxes = []
+                for sq in squares:
+                    px = v.projection.to_screen(sq.position)
+                    if px is not None:
+                        boxes.append((px[0] - sq.size[0] / 2, px[1] - sq.size[1] / 2,
+                                      px[0] + sq.size[0] / 2, px[1] + sq.size[1] / 2))
+                for text, box in shown_label_boxes(v):
+                    for sq_box in boxes:
+                        assert not overlaps(box, sq_box), (pid, present, text, box, sq_box)
+                s.set_show_handles(False)
+                assert s.wait_idle()
+                assert v._layout_input[3] == () and v._handle_obstacles(()) == ()
+    finally:
+        server.stop()
