@@ -52,8 +52,11 @@ __all__ = [
     "grade_number", "grade_point_set", "grade_vector", "grade_yes_no", "split_vectors",
 ]
 
-MAX_ANSWER_LENGTH = 3 * MAX_VECTOR_LENGTH + 8
-"""Longest graded answer text (two or three vectors and their separators)."""
+MAX_ANSWER_LENGTH = 2500
+"""Longest graded answer text, in characters: room for three vectors of the longest field
+(``MAX_VECTOR_LENGTH`` each) and their separators, said as a round number (a student read
+"at most 2408" as a mistake)."""
+assert MAX_ANSWER_LENGTH >= 3 * MAX_VECTOR_LENGTH + 8
 
 Vector = np.ndarray
 

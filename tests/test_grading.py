@@ -116,7 +116,7 @@ def test_an_alternative_equal_to_the_answer_is_never_reported() -> None:
     ("1, 0, 2sqrt(2)", "Component 3: missing operator before the name 'sqrt'"),
     ("", "No answer given."),
     ("   ", "No answer given."),
-    ("x" * 5000, "The answer is too long: 5000 characters"),
+    ("x" * 5000, "The answer is too long: 5000 characters (at most 2500)."),
     ("1, 0, 0; 1, 1, 1", "Expected one vector, got 2 vectors separated by ';'"),
     ("1/0, 0, 0", "Component 1: division by zero"),
 ])
@@ -125,6 +125,20 @@ def test_bad_text_gets_a_specific_parse_error(text: str, expected: str) -> None:
     assert g.verdict is Verdict.UNPARSABLE, g
     assert g.message.startswith(expected), g.message
     assert g.code is (Feedback.EMPTY if not text.strip() else Feedback.PARSE_ERROR)
+
+
+def test_the_longest_answer_holds_three_of_the_longest_fields() -> None:
+    """The limit is a round number, and three vector fields of the longest length a data
+    field takes, with separators, are within it (read, not refused as too long)."""
+    from kinematics.grammar import MAX_VECTOR_LENGTH
+
+    field = "1" + " " * (MAX_VECTOR_LENGTH - 7) + ", 0, 0"
+    assert len(field) == MAX_VECTOR_LENGTH
+    seg = PointSetKey(np.array([[1.0, 0, 0], [1, 0, 0]]), 1.0)
+    g = grade(seg, f"{field};{field}")
+    assert g.verdict is not Verdict.UNPARSABLE, g.message
+    g = grade(OMEGA_KEY, ";".join([field] * 3))
+    assert not g.message.startswith("The answer is too long"), g.message
 
 
 def test_a_parse_error_points_at_the_character() -> None:
