@@ -165,7 +165,9 @@ def test_labels_apart_on_a_retina_screen(browser: Any, server: Server,
         for pid in ("example-8.3.1", "exercise-8.1", "example-8.2.1c"):
             load(session, pid)
             camera_settled(session, timeout=60.0)
-            assert session.client.camera.image_width > 2600  # device px
+            # Device px: 2940, or 0.875 or 0.75 of it when viser lowered the canvas's pixel
+            # ratio for slow frames (headless software rendering), never the 1470 CSS px.
+            assert session.client.camera.image_width >= 0.75 * 2940 - 1
             assert session.view.viewport.width == 1470.0
             page.screenshot(path=str(screenshot_dir / f"labels-retina-{pid}.png"))
             assert check_labels(session, page, f"retina {pid}") >= 5
