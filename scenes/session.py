@@ -336,8 +336,6 @@ class Session:
         self.exact_pending = False
         self.drag_mode = "velocities"
         self.show_accelerations = False
-        self._widest_screen = 0.0
-        """The widest screen the tab reported (CSS px): presentation mode's panel width."""
         self.errors: dict[FieldKey, ExpressionError] = {}
         self.attempt: Attempt | None = None
         """The student's work on the preset's parts (None: the preset has none)."""
@@ -764,12 +762,11 @@ class Session:
             elif isinstance(item, _Camera):
                 moved = self.view.follow_camera(item.position, item.wxyz, item.fov,
                                                 item.width, item.height)
-                # The panel's width follows the widest screen reported: a narrower report is
-                # more often viser lowering the canvas's pixel ratio (slow frames) than a
-                # window made smaller, and the panel would jump with every change of it.
-                self._widest_screen = max(self._widest_screen, self.view.screen().width)
+                # The panel's width follows the screen, as the view normalises it: a canvas
+                # viser draws at a lowered pixel ratio (slow frames) is the full screen, so
+                # the panel does not jump with it; a window made smaller narrows it.
                 if self.view.present:
-                    self.panel.set_width(panel_px(self._widest_screen, True))
+                    self.panel.set_width(panel_px(self.view.screen().width, True))
                 self.camera_layouts += 1
                 if moved and not render:
                     self.client.flush()
@@ -807,8 +804,8 @@ class Session:
                     render = True
                 elif item.on != self.view.present:
                     self.view.present = item.on
-                    self._widest_screen = max(self._widest_screen, self.view.screen().width)
-                    self.panel.set_presentation(item.on, panel_px(self._widest_screen, item.on))
+                    self.panel.set_presentation(item.on,
+                                                panel_px(self.view.screen().width, item.on))
                     self._rebuild_view()
                     recompute = render = False  # done by the rebuild
             elif isinstance(item, bool):

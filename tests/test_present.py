@@ -198,3 +198,34 @@ def test_the_camera_frames_for_the_panel_as_wide_as_it_is() -> None:
 
     assert panel.PRESENT_WIDTH_PX == camera.PANEL_PX_PRESENT
     assert panel.NORMAL_WIDTH_PX == camera.PANEL_PX
+
+
+def test_the_presentation_panel_follows_the_screen_not_a_lowered_pixel_ratio(
+        server: viser.ViserServer) -> None:
+    """The panel's width is the view's screen (one fact, kept by the view): a canvas viser
+    reports at a lowered pixel ratio (slow frames: 0.875 × 1920 × 1080) is the same screen, so
+    the panel keeps its width; a window made smaller (1280 × 720) narrows it (the session used
+    to keep the widest screen ever reported, and kept the 1920 screen's panel)."""
+    from scenes.camera import panel_px
+    from scenes.session import _Camera
+    from tests.test_labels import camera_wxyz
+
+    s = session_for(server, "example-8.3.1", present=True)
+    try:
+        p = s.view.projection
+        assert p is not None
+        fov = float(2 * np.arctan(p.tan_half_fov))
+
+        def report(width: float, height: float) -> float:
+            s.client.camera.image_width, s.client.camera.image_height = width, height
+            s._put(("camera",), _Camera(tuple(p.eye), camera_wxyz(p), fov, width, height))
+            assert s.wait_idle()
+            return s.panel._width_sent
+
+        wide = panel_px(1920, True)
+        assert report(1920, 1080) == wide
+        assert report(1680, 945) == wide  # the 1920 × 1080 screen at a lowered ratio
+        assert report(1280, 720) == panel_px(1280, True) < wide  # a smaller window
+        assert report(1920, 1080) == wide
+    finally:
+        s.close()
