@@ -282,25 +282,21 @@ FAST_STEPS = 2
 
 
 class _Obstacles:
-    """The boxes placed so far, as one array (grown in place)."""
+    """The boxes placed so far: a list for the one-at-a-time test, and the same boxes as one
+    array, made when asked for, for costing every spot at once."""
 
-    def __init__(self, capacity: int) -> None:
-        self.boxes = np.empty((max(capacity, 1), 4))
+    def __init__(self) -> None:
         self.rows: list[Box] = []
-        """The same boxes as tuples of floats (for the fast path)."""
-        self.n = 0
+        self._array: np.ndarray | None = None
 
     def add(self, box: Box) -> None:
-        if self.n == len(self.boxes):
-            self.boxes = np.concatenate([self.boxes, np.empty_like(self.boxes)])
-        self.boxes[self.n] = box
         self.rows.append(box)
-        self.n += 1
+        self._array = None
 
     def hits(self, box: Box) -> bool:
         """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way)."""
         x0, y0, x1, y1 = box
-        for ox0, oy0, ox1, oy1 in self.rows[:self.n]:
+        for ox0, oy0, ox1, oy1 in self.rows:
             if ((x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0) > TOUCH_PX
                     and (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0) > TOUCH_PX):
                 return True
@@ -308,9 +304,11 @@ class _Obstacles:
 
     def covered(self, cand: np.ndarray) -> np.ndarray:
         """Area of each candidate box (…, 4) covered by the obstacles (summed)."""
-        if self.n == 0:
+        if not self.rows:
             return np.zeros(cand.shape[:-1])
-        o = self.boxes[:self.n]
+        if self._array is None:
+            self._array = np.array(self.rows, float)
+        o = self._array
         c = cand[..., None, :]
         w = np.minimum(c[..., 2], o[:, 2]) - np.maximum(c[..., 0], o[:, 0])
         h = np.minimum(c[..., 3], o[:, 3]) - np.maximum(c[..., 1], o[:, 1])
@@ -396,7 +394,7 @@ def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Vie
     least shifted). A label none of whose anchors is on screen gets no position.
     """
     anchors = [_on_screen(label, projection, viewport) for label in labels]
-    obstacles = _Obstacles(2 * len(labels) + len(fixed) + 1)
+    obstacles = _Obstacles()
     for label, px in zip(labels, anchors):
         if px is not None and label.marker:
             obstacles.add((px[0] - MARKER_PX, px[1] - MARKER_PX,

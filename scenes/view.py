@@ -195,6 +195,9 @@ class View:
         self._static: list[Any] = []
         self._generation = 0
         self._layout_key: Any = None
+        self._obstacles_key: Any = None
+        self._obstacles: tuple[FixedLabel, ...] = ()
+        """The last drag handles' squares (:meth:`_handle_obstacles`), for ``_obstacles_key``."""
         self._layout: Layout | None = None
         self._layout_time = -math.inf
         """When the last full layout was made (time.monotonic)."""
@@ -843,6 +846,9 @@ class View:
         a label under one cannot be read."""
         if not handles or self.scales is None:
             return ()
+        key = (handles, self.scales.size, self.present)
+        if key == self._obstacles_key:  # a camera move: the same squares
+            return self._obstacles
         reach = gizmo_scale(self.scales.size, self.present)
         side = HANDLE_OBSTACLE_PX * (PRESENT_THICKNESS if self.present else 1.0)
         size = (side, side)
@@ -852,7 +858,8 @@ class View:
                 d = f * reach
                 out += [FixedLabel((x + d, y, z), size), FixedLabel((x, y + d, z), size),
                         FixedLabel((x, y, z + d), size)]
-        return tuple(out)
+        self._obstacles_key, self._obstacles = key, tuple(out)
+        return self._obstacles
 
     def _apply_layout(self) -> None:
         """Lay out the last update's labels for the current camera and say where each goes

@@ -352,19 +352,26 @@ def reference_place(px: tuple[float, float, float], label: Label, obstacles: lis
 
 @settings(max_examples=60, derandomize=True, deadline=None)
 @given(st.lists(st.tuples(st.floats(-600, 200), st.floats(-400, 400), st.integers(0, 7),
-                          st.integers(1, 12)), min_size=1, max_size=14))
-def test_the_vectorised_layout_follows_the_rule(spec: list[tuple[float, float, int, int]]
-                                                ) -> None:
+                          st.integers(1, 12)), min_size=1, max_size=14),
+       st.lists(st.tuples(st.floats(-600, 200), st.floats(-400, 400)), max_size=30))
+def test_the_vectorised_layout_follows_the_rule(spec: list[tuple[float, float, int, int]],
+                                                squares: list[tuple[float, float]]) -> None:
+    """Each label takes the spot the rule, written out plainly, gives it: around its anchor,
+    clear of the anchors' squares, of fixed squares (as the drag handles' arrows are) and of
+    the labels placed before it."""
     from scenes.labels import MARKER_PX
 
     labels = [Label(at(x, y), label_size("P" * n), RING[k]) for x, y, k, n in spec]
-    layout = layout_labels(labels, CAMERA, VIEWPORT)
+    fixed = [FixedLabel(at(x, y), (10.0, 10.0)) for x, y in squares]
+    layout = layout_labels(labels, CAMERA, VIEWPORT, fixed=fixed)
     obstacles: list[Box] = []
     for label in labels:
         px = CAMERA.to_screen(label.anchor)
         assert px is not None
         obstacles.append((px[0] - MARKER_PX, px[1] - MARKER_PX, px[0] + MARKER_PX,
                           px[1] + MARKER_PX))
+    for x, y in squares:
+        obstacles.append((x - 5.0, y - 5.0, x + 5.0, y + 5.0))
     for label, box in zip(labels, layout.boxes):
         px = CAMERA.to_screen(label.anchor)
         assert px is not None and box is not None
