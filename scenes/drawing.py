@@ -146,8 +146,10 @@ def beside(a: np.ndarray, b: np.ndarray, toward: np.ndarray,
     w = np.asarray(toward, float) - a
     dd = float(d @ d)
     across = w - (float(w @ d) / dd) * d if dd > 0.0 else np.zeros(3)
-    n = float(np.linalg.norm(across))
-    if n <= 1e-9 * max(dd ** 0.5, float(np.linalg.norm(w))):
+    # sqrt of the dot product: np.linalg.norm's own value for a vector, at a fraction of
+    # its call's cost (a drag step draws several of these).
+    n = float(np.sqrt(across @ across))
+    if n <= 1e-9 * max(dd ** 0.5, float(np.sqrt(w @ w))):
         return a, b
     shift = (gap / n) * across
     return a + shift, b + shift
@@ -166,7 +168,7 @@ def rotation_from_x(direction: np.ndarray) -> tuple[float, float, float, float]:
     """The unit quaternion (w, x, y, z) that turns the x axis onto ``direction`` (a node drawn
     along x in its own frame is then pointed by its pose, not by re-sent geometry)."""
     e = np.asarray(direction, float)
-    e = e / np.linalg.norm(e)
+    e = e / np.sqrt(e @ e)
     c = float(e[0])  # cos of the angle between x and e
     if c < -1.0 + 1e-12:
         return (0.0, 0.0, 0.0, 1.0)  # half a turn about z

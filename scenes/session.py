@@ -310,6 +310,8 @@ _Input = Any  # one of the input types above, or a drag mode (str) / show-acc fl
 def _same_values(a: np.ndarray | None, b: np.ndarray | None) -> bool:
     if a is None or b is None:
         return a is b
+    if a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes():
+        return True  # the usual case, a few times cheaper than array_equal (-0.0 is 0.0)
     return bool(np.array_equal(a, b))
 
 

@@ -308,7 +308,8 @@ def compute(state: State, body: Body | None) -> Results:
         axis = analysis.screw_axis
         if body is not None and axis is not None:
             found = body.min_speed_set(axis.point, axis.direction)
-            omega_norm = 0.0 if analysis.omega is None else float(np.linalg.norm(analysis.omega))
+            w = analysis.omega
+            omega_norm = 0.0 if w is None else float(np.sqrt(w @ w))  # = np.linalg.norm(w)
             analysis = dataclasses.replace(analysis, min_speed_set=slowest(
                 found, axis.min_speed, omega_norm, analysis.points))
         return Results(state, analysis=analysis)
