@@ -61,8 +61,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--nginx-conf", action="store_true",
                         help="with --workers: print nginx's configuration for those workers "
                              "and exit")
-    parser.add_argument("--proxy-port", type=int, default=DEFAULT_PROXY_PORT,
-                        help=f"with --nginx-conf: the port nginx listens on, the one students "
+    parser.add_argument("--proxy-port", type=int, default=None, metavar="PORT",
+                        help=f"with --workers: the port nginx listens on, the one students "
                              f"open (default: {DEFAULT_PROXY_PORT})")
     parser.add_argument("--presets-dir", type=Path, default=None, metavar="DIR",
                         help="add a teacher's *.toml presets from DIR beside the built-in ones "
@@ -73,6 +73,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.port is None:
         args.port = SINGLE_PORT if args.workers is None else DEFAULT_FIRST_WORKER_PORT
+    args.proxy_port_given = args.proxy_port is not None
+    if args.proxy_port is None:
+        args.proxy_port = DEFAULT_PROXY_PORT
     return args
 
 
@@ -115,8 +118,9 @@ def _run_workers(args: argparse.Namespace, ports: list[int]) -> int:
                      f"({ports[0]}–{ports[-1]}): choose other ports")
     command = worker_command(str(Path(__file__).resolve()), args.host, args.preset,
                              args.present, args.presets_dir)
+    app = (sys.executable, str(Path(__file__).resolve()))
     return run_workers(command, ports, host=args.host,
-                       banner=launcher_banner(ports, args.host, args.proxy_port))
+                       banner=launcher_banner(ports, args.host, args.proxy_port, app=app))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -129,6 +133,11 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"--port must be between 1 and 65535, got {args.port}")
     if args.workers is not None and args.workers < 1:
         return _fail(f"--workers must be at least 1, got {args.workers}")
+    if not 0 < args.proxy_port < 65536:
+        return _fail(f"--proxy-port must be between 1 and 65535, got {args.proxy_port}")
+    if args.proxy_port_given and args.workers is None:
+        return _fail("--proxy-port is nginx's port in front of --workers N: without "
+                     "--workers there is no nginx (this process serves on --port itself)")
     if args.nginx_conf:
         return _print_nginx_conf(args)
 

@@ -23,6 +23,8 @@ The launcher
 
 from __future__ import annotations
 
+import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -94,9 +96,12 @@ class Supervisor:
     # ---- processes -----------------------------------------------------------------------
 
     def _spawn(self, worker: Worker) -> None:
+        env = None
+        if "K8_EXACT_WORKERS" not in os.environ:
+            env = {**os.environ, "K8_EXACT_WORKERS": str(exact_workers_each(len(self.workers)))}
         worker.proc = subprocess.Popen(
             self.command(worker.port), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=None, start_new_session=True,
+            stderr=None, start_new_session=True, env=env,
             preexec_fn=_die_with_parent if sys.platform == "linux" else None)
         worker.down_since = None
 
@@ -213,6 +218,18 @@ class Supervisor:
             self.stop()
 
 
+def exact_workers_each(processes: int) -> int:
+    """How many exact-form (sympy) worker processes each of ``processes`` app processes
+    starts (``K8_EXACT_WORKERS``, unless the environment sets it): the cores the app
+    processes leave, shared out, at least one each. A lone app process takes all cores but
+    one (:func:`scenes.exact_jobs.default_workers`); N of them each taking that many would
+    start N·(cores − 1) sympy processes, 60 MB or more each, competing for the cores that
+    serve the students."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+        os.cpu_count() or 1)
+    return max(1, (cores - processes) // max(processes, 1))
+
+
 def run_workers(command: Command, ports: Sequence[int], *, host: str,
                 banner: Sequence[str]) -> int:
     """The launcher's main: supervise until Ctrl+C / SIGTERM. Returns the exit status."""
@@ -250,17 +267,23 @@ def worker_command(script: str, host: str, preset: str | None,
 
 
 def launcher_banner(ports: Sequence[int], host: str, proxy_port: int,
-                    addresses: Sequence[Address] | None = None) -> list[str]:
+                    addresses: Sequence[Address] | None = None, *,
+                    app: Sequence[str] = ("python", "app.py")) -> list[str]:
     """What the launcher prints once every worker answers: where they are, the commands that
-    put nginx in front, and the addresses students open (nginx's port on every interface)."""
+    put nginx in front (``app``: how this app.py was run, interpreter and script, so that the
+    command works as printed without an activated environment), and the addresses students
+    open (nginx's port on every interface)."""
     n, first, last = len(ports), ports[0], ports[-1]
     span = f"port {first}" if n == 1 else f"ports {first}–{last}"
     lines = [f"Chapter 8 tool: {n} worker process{'es' if n > 1 else ''} on {host} {span} "
              "(Ctrl+C stops them all).",
              "Put nginx in front of them (it spreads the students' tabs over the workers):",
-             f"    python app.py --workers {n} --port {first} --nginx-conf "
+             f"    {shlex.join(app)} --workers {n} --port {first} --nginx-conf "
              f"--proxy-port {proxy_port} | sudo tee /etc/nginx/conf.d/k8.conf",
-             "    sudo nginx -t && sudo nginx -s reload"]
+             "    sudo nginx -t && sudo nginx -s reload",
+             "and check that nginx answers for a worker (nginx -t does not see a port that "
+             "another program holds):",
+             f"    curl -s -o /dev/null -D - http://127.0.0.1:{proxy_port}/ | grep X-K8-Worker"]
     where = reach("0.0.0.0", proxy_port, addresses)
     if where.addresses:
         lines.append("then students open one of these in a browser:")

@@ -172,6 +172,14 @@ def test_app_refuses_bad_worker_arguments() -> None:
         ("--workers", "2", "--port", "65535"): "needs ports up to 65536, past 65535",
         ("--workers", "2", "--port", "9001", "--nginx-conf", "--proxy-port", "9002"):
             "nginx's port 9002 is also a worker's port",
+        # nginx -t catches a port past 65535 in the printed configuration; the launcher's
+        # banner would tell the students to open it.
+        ("--workers", "2", "--nginx-conf", "--proxy-port", "70000"):
+            "--proxy-port must be between 1 and 65535, got 70000",
+        ("--workers", "1", "--proxy-port", "0"):
+            "--proxy-port must be between 1 and 65535, got 0",
+        ("--port", "9001", "--proxy-port", "9000"):
+            "--proxy-port is nginx's port in front of --workers N: without --workers",
     }
     for args, message in cases.items():
         done = run_app(*args)
@@ -200,6 +208,12 @@ def test_launcher_banner_says_how_to_put_nginx_in_front() -> None:
     assert ("python app.py --workers 3 --port 8081 --nginx-conf --proxy-port 8080 | "
             "sudo tee /etc/nginx/conf.d/k8.conf") in text
     assert "sudo nginx -t && sudo nginx -s reload" in text
+    assert "curl -s -o /dev/null -D - http://127.0.0.1:8080/ | grep X-K8-Worker" in text
+    # As app.py was run: the interpreter of its environment, the script's path.
+    venv = launcher_banner([8081, 8082], "127.0.0.1", 8090, [],
+                           app=("/home/t/k8 lab/.venv/bin/python", "/home/t/k8 lab/app.py"))
+    assert ("    '/home/t/k8 lab/.venv/bin/python' '/home/t/k8 lab/app.py' --workers 2 "
+            "--port 8081 --nginx-conf --proxy-port 8090 | sudo tee") in "\n".join(venv)
     assert "http://192.168.1.20:8080  (wlan0)" in text
     assert "port 8080 of this machine" in "\n".join(
         launcher_banner([8081], "127.0.0.1", 8080, []))
@@ -343,6 +357,43 @@ def _http_worker(directory: Path) -> workers.Command:
 
 def _exits_with(status: int) -> workers.Command:
     return lambda port: [sys.executable, "-c", f"raise SystemExit({status})"]
+
+
+def test_the_workers_share_the_exact_form_processes_out(monkeypatch: pytest.MonkeyPatch,
+                                                        tmp_path: Path) -> None:
+    """N app processes on a machine do not each start cores − 1 sympy processes: each gets
+    the cores the app processes leave, shared out, at least one; a K8_EXACT_WORKERS the
+    teacher set is passed on as it is."""
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(8)), raising=False)
+    assert [workers.exact_workers_each(n) for n in (1, 2, 3, 4, 7, 8, 12)] == [
+        7, 3, 1, 1, 1, 1, 1]
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    assert [workers.exact_workers_each(n) for n in (1, 2)] == [1, 1]
+
+    def seen(port: int) -> list[str]:  # writes what it was given, then serves
+        return [sys.executable, "-c",
+                "import os, sys, http.server, functools; "
+                "open(sys.argv[1], 'w').write(os.environ.get('K8_EXACT_WORKERS', '-')); "
+                "http.server.ThreadingHTTPServer(('127.0.0.1', int(sys.argv[2])), "
+                "functools.partial(http.server.SimpleHTTPRequestHandler, "
+                "directory=sys.argv[3])).serve_forever()",
+                str(tmp_path / f"env{port}"), str(port), str(tmp_path)]
+
+    for preset_env, expected in ((None, "1"), ("5", "5")):
+        if preset_env is None:
+            monkeypatch.delenv("K8_EXACT_WORKERS", raising=False)
+        else:
+            monkeypatch.setenv("K8_EXACT_WORKERS", preset_env)
+        first = free_ports(2)
+        sup = Supervisor(seen, [first, first + 1], err=io.StringIO())
+        stop = threading.Event()
+        sup.start()
+        try:
+            assert sup.wait_ready(stop) is None
+            for port in (first, first + 1):
+                assert (tmp_path / f"env{port}").read_text() == expected, preset_env
+        finally:
+            sup.stop()
 
 
 def test_supervisor_restarts_a_killed_worker(tmp_path: Path) -> None:
