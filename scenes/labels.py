@@ -213,6 +213,18 @@ class FixedLabel:
 
 
 @dataclass(frozen=True)
+class FixedSegment:
+    """A drawn line that labels keep clear of (an arrow's shaft or head, a drag handle's
+    arrow): from ``start`` to ``end``, as wide as ``radius`` (world units, so its screen width
+    follows its depth) and ``half_px`` (screen px) on each side."""
+
+    start: Vec3
+    end: Vec3
+    radius: float = 0.0
+    half_px: float = 0.0
+
+
+@dataclass(frozen=True)
 class Headline:
     """The scene's one-line verdict: under the drawing, else above it, never on it."""
 
@@ -281,39 +293,98 @@ FAST_STEPS = 2
 """Ring steps tried one spot at a time before every spot is costed at once."""
 
 
+Segment = tuple[float, float, float, float, float]
+"""A line on screen that labels keep clear of: (x0, y0, x1, y1, half its width), px."""
+
+
+def _inside_length(box: Box, seg: Segment) -> float:
+    """Length (px) of the segment ``seg`` inside ``box`` widened by the segment's half width
+    on every side (Liang–Barsky clipping): 0 when the line passes clear of the box."""
+    x0, y0, x1, y1, hw = seg
+    bx0, by0, bx1, by1 = box[0] - hw, box[1] - hw, box[2] + hw, box[3] + hw
+    dx, dy = x1 - x0, y1 - y0
+    t0, t1 = 0.0, 1.0
+    for p, q in ((-dx, x0 - bx0), (dx, bx1 - x0), (-dy, y0 - by0), (dy, by1 - y0)):
+        if p == 0.0:  # parallel to these sides: on or outside one of them is clear
+            if q <= 0.0:
+                return 0.0
+        elif p < 0.0:
+            t0 = max(t0, q / p)
+        else:
+            t1 = min(t1, q / p)
+    return max(t1 - t0, 0.0) * math.hypot(dx, dy)
+
+
 class _Obstacles:
-    """The boxes placed so far: a list for the one-at-a-time test, and the same boxes as one
-    array, made when asked for, for costing every spot at once."""
+    """The boxes and lines placed so far: lists for the one-at-a-time test, and the same as
+    arrays, made when asked for, for costing every spot at once."""
 
     def __init__(self) -> None:
         self.rows: list[Box] = []
+        self.lines: list[Segment] = []
+        self.line_bounds: list[Box] = []
+        """Each line's bounding box, widened by its half width (a quick rejection)."""
         self._array: np.ndarray | None = None
+        self._lines: np.ndarray | None = None
 
     def add(self, box: Box) -> None:
         self.rows.append(box)
         self._array = None
 
+    def add_line(self, seg: Segment) -> None:
+        x0, y0, x1, y1, hw = seg
+        if x0 == x1 and y0 == y1:  # seen end on: a square
+            self.add((x0 - hw, y0 - hw, x0 + hw, y0 + hw))
+            return
+        self.lines.append(seg)
+        self.line_bounds.append((min(x0, x1) - hw, min(y0, y1) - hw, max(x0, x1) + hw,
+                                 max(y0, y1) + hw))
+        self._lines = None
+
     def hits(self, box: Box) -> bool:
-        """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way)."""
+        """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way; a line by
+        more than TOUCH_PX of its length)."""
         x0, y0, x1, y1 = box
         for ox0, oy0, ox1, oy1 in self.rows:
             if ((x1 if x1 < ox1 else ox1) - (x0 if x0 > ox0 else ox0) > TOUCH_PX
                     and (y1 if y1 < oy1 else oy1) - (y0 if y0 > oy0 else oy0) > TOUCH_PX):
                 return True
+        for seg, (ox0, oy0, ox1, oy1) in zip(self.lines, self.line_bounds):
+            if ((x1 if x1 < ox1 else ox1) >= (x0 if x0 > ox0 else ox0)  # bounds meet
+                    and (y1 if y1 < oy1 else oy1) >= (y0 if y0 > oy0 else oy0)
+                    and _inside_length(box, seg) > TOUCH_PX):
+                return True
         return False
 
     def covered(self, cand: np.ndarray) -> np.ndarray:
-        """Area of each candidate box (…, 4) covered by the obstacles (summed)."""
-        if not self.rows:
-            return np.zeros(cand.shape[:-1])
-        if self._array is None:
-            self._array = np.array(self.rows, float)
-        o = self._array
+        """Area of each candidate box (…, 4) covered by the obstacles (summed; a line's is
+        its length inside the box times its width)."""
+        total = np.zeros(cand.shape[:-1])
         c = cand[..., None, :]
-        w = np.minimum(c[..., 2], o[:, 2]) - np.maximum(c[..., 0], o[:, 0])
-        h = np.minimum(c[..., 3], o[:, 3]) - np.maximum(c[..., 1], o[:, 1])
-        area = np.where((w > TOUCH_PX) & (h > TOUCH_PX), w * h, 0.0)
-        return np.asarray(area.sum(axis=-1))
+        if self.rows:
+            if self._array is None:
+                self._array = np.array(self.rows, float)
+            o = self._array
+            w = np.minimum(c[..., 2], o[:, 2]) - np.maximum(c[..., 0], o[:, 0])
+            h = np.minimum(c[..., 3], o[:, 3]) - np.maximum(c[..., 1], o[:, 1])
+            total += np.where((w > TOUCH_PX) & (h > TOUCH_PX), w * h, 0.0).sum(axis=-1)
+        if self.lines:
+            if self._lines is None:
+                self._lines = np.array(self.lines, float)
+            x0, y0, x1, y1, hw = self._lines.T
+            dx, dy = x1 - x0, y1 - y0
+            t0 = np.zeros(cand.shape[:-1] + (len(x0),))
+            t1 = np.ones_like(t0)
+            for p, q in ((-dx, x0 - (c[..., 0] - hw)), (dx, c[..., 2] + hw - x0),
+                         (-dy, y0 - (c[..., 1] - hw)), (dy, c[..., 3] + hw - y0)):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    r = q / p
+                t0 = np.where(p < 0.0, np.maximum(t0, r), t0)
+                t1 = np.where(p > 0.0, np.minimum(t1, r), t1)
+                t1 = np.where((p == 0.0) & (q <= 0.0), -1.0, t1)
+            inside = np.maximum(t1 - t0, 0.0) * np.hypot(dx, dy)
+            total += np.where(inside > TOUCH_PX, inside * 2.0 * hw, 0.0).sum(axis=-1)
+        return total
 
 
 def _candidates(px: Vec3, label: Label) -> np.ndarray:
@@ -384,11 +455,13 @@ def _on_screen(label: Label, projection: Projection, viewport: Viewport) -> Vec3
 
 
 def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Viewport, *,
-                  fixed: Sequence[FixedLabel] = (), headline: Headline | None = None) -> Layout:
+                  fixed: Sequence[FixedLabel] = (), lines: Sequence[FixedSegment] = (),
+                  headline: Headline | None = None) -> Layout:
     """Screen-space layout of ``labels`` around their anchors (pure: same input, same output).
 
     Obstacles, in this order: a small square at every anchor that is a marker (a label must
-    not hide a point it does not name), the ``fixed`` labels, the headline; then each label
+    not hide a point it does not name), the ``fixed`` labels, the ``lines`` (arrows: a label
+    on one reads as its name), the headline; then each label
     in turn, in input order, takes the first spot of its ring that is on screen and free of
     everything placed before it (or, if there is none, the spot that is least covered and
     least shifted). A label none of whose anchors is on screen gets no position.
@@ -403,6 +476,11 @@ def layout_labels(labels: Sequence[Label], projection: Projection, viewport: Vie
         fpx = projection.to_screen(still.position)
         if fpx is not None:
             obstacles.add(_fixed_box(fpx, still))
+    for line in lines:
+        a, b = projection.to_screen(line.start), projection.to_screen(line.end)
+        if a is not None and b is not None:  # (a line reaching behind the camera is left out)
+            hw = line.half_px + line.radius * projection._px_per_unit(0.5 * (a[2] + b[2]))
+            obstacles.add_line((a[0], a[1], b[0], b[1], hw))
     headline_at = None
     if headline is not None:
         placed = _place_headline(headline, projection, viewport)

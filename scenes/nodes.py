@@ -191,6 +191,10 @@ class ArrowBatch:
         self._ends.append((start, end))
         self._colors.append(color)
 
+    def segments(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(start, end) of every arrow drawn."""
+        return list(self._ends)
+
     def tips(self) -> Sequence[np.ndarray]:
         return [end for _, end in self._ends]
 

@@ -69,7 +69,7 @@ from scenes.drawing import (
 )
 from scenes.labels import (
     Box,
-    FixedLabel,
+    FixedSegment,
     Headline,
     Label,
     Layout,
@@ -115,11 +115,11 @@ LEADER_PX = 9.0
 """A label whose box is farther than this from its anchor gets a leader line to it."""
 LEADER = (120, 120, 120)
 HANDLE_OBSTACLE_PX = 10.0
-"""The side of the squares along a drag handle's arrows that labels keep clear of (CSS px;
+"""The width of the band along a drag handle's arrows that labels keep clear of (CSS px;
 presentation mode: times ``PRESENT_THICKNESS``, as the handles' lines)."""
-HANDLE_OBSTACLE_STEPS = (0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.0)
-"""Where along a handle's arrow (fractions of its length) those squares sit: close enough
-that a label cannot fit between two of them."""
+HANDLE_OBSTACLE_FROM = 0.15
+"""Where along a handle's arrow (a fraction of its length) that band starts: the handle sits
+on the tip its label names, and the label's nearest spots touch it."""
 DRAG_LAYOUT_INTERVAL = 0.25
 """While a handle is held, the labels are laid out anew at most this often (s); the drag
 steps in between carry each label along with what it names (:func:`carry_layout`). The
@@ -196,8 +196,11 @@ class View:
         self._generation = 0
         self._layout_key: Any = None
         self._obstacles_key: Any = None
-        self._obstacles: tuple[FixedLabel, ...] = ()
-        """The last drag handles' squares (:meth:`_handle_obstacles`), for ``_obstacles_key``."""
+        self._obstacles: tuple[FixedSegment, ...] = ()
+        """The last drag handles' arrows (:meth:`_handle_obstacles`), for ``_obstacles_key``."""
+        self._arrow_batches: list[tuple[ArrowBatch, ArrowStyle]] = []
+        """Every arrow batch with the dimensions it draws with (the labels keep clear of
+        the arrows)."""
         self._layout: Layout | None = None
         self._layout_time = -math.inf
         """When the last full layout was made (time.monotonic)."""
@@ -276,6 +279,7 @@ class View:
     def _arrows(self, name: str, style: ArrowStyle) -> ArrowBatch:
         batch = ArrowBatch(partial(self.scene.add_arrows, name, **style), fastprops.assign)
         self._nodes.append(batch)
+        self._arrow_batches.append((batch, style))
         return batch
 
     # ---- per preset ------------------------------------------------------------------------
@@ -289,7 +293,7 @@ class View:
                 handle.remove()
             except Exception:  # noqa: BLE001 - already gone (e.g. client left)
                 pass
-        self._nodes, self._static = [], []
+        self._nodes, self._static, self._arrow_batches = [], [], []
         self.labels = []
         self._layout_key = self._layout = None
         self._layout_input = None
@@ -836,28 +840,46 @@ class View:
 
         nodes = tuple(node for node, _ in movable)
         labels = tuple(label for _, label in movable)
-        self._layout_input = (nodes, labels, headline, handles)
+        self._layout_input = (nodes, labels, headline, handles, self._arrow_lines())
         self._apply_layout()
 
-    def _handle_obstacles(self, handles: tuple[Vec3, ...]) -> tuple[FixedLabel, ...]:
-        """Small squares along the three axis arrows of each drag handle at ``handles``
-        (viser's translation gizmo: an arrow along +x, +y and +z, ``gizmo_scale`` long),
-        for the label layout to keep clear of: on a projector the handles are large, and
-        a label under one cannot be read."""
+    def _arrow_lines(self) -> tuple[FixedSegment, ...]:
+        """Every arrow drawn, as its shaft and its head (as wide as they are drawn), for the
+        labels to keep clear of: a label on another thing's arrow reads as that arrow's
+        name, and one on its own arrowhead hides where the arrow points."""
+        lines = []
+        for batch, style in self._arrow_batches:
+            head, shaft, head_r = style["head_length"], style["shaft_radius"], style["head_radius"]
+            for start, end in batch.segments():
+                sx, sy, sz = start.tolist()
+                ex, ey, ez = end.tolist()
+                length = math.hypot(ex - sx, ey - sy, ez - sz)
+                if length <= 0.0:
+                    continue
+                f = max(0.0, 1.0 - head / length)  # where the head begins
+                neck = (sx + f * (ex - sx), sy + f * (ey - sy), sz + f * (ez - sz))
+                if f > 0.0:
+                    lines.append(FixedSegment((sx, sy, sz), neck, shaft))
+                lines.append(FixedSegment(neck, (ex, ey, ez), head_r))
+        return tuple(lines)
+
+    def _handle_obstacles(self, handles: tuple[Vec3, ...]) -> tuple[FixedSegment, ...]:
+        """The three axis arrows of each drag handle at ``handles`` (viser's translation
+        gizmo: an arrow along +x, +y and +z, ``gizmo_scale`` long), as bands for the label
+        layout to keep clear of: on a projector the handles are large, and a label under
+        one cannot be read."""
         if not handles or self.scales is None:
             return ()
         key = (handles, self.scales.size, self.present)
-        if key == self._obstacles_key:  # a camera move: the same squares
+        if key == self._obstacles_key:  # a camera move: the same arrows
             return self._obstacles
         reach = gizmo_scale(self.scales.size, self.present)
-        side = HANDLE_OBSTACLE_PX * (PRESENT_THICKNESS if self.present else 1.0)
-        size = (side, side)
-        out = []
+        half = 0.5 * HANDLE_OBSTACLE_PX * (PRESENT_THICKNESS if self.present else 1.0)
+        near, out = HANDLE_OBSTACLE_FROM * reach, []
         for x, y, z in handles:
-            for f in HANDLE_OBSTACLE_STEPS:
-                d = f * reach
-                out += [FixedLabel((x + d, y, z), size), FixedLabel((x, y + d, z), size),
-                        FixedLabel((x, y, z + d), size)]
+            out += [FixedSegment((x + near, y, z), (x + reach, y, z), half_px=half),
+                    FixedSegment((x, y + near, z), (x, y + reach, z), half_px=half),
+                    FixedSegment((x, y, z + near), (x, y, z + reach), half_px=half)]
         self._obstacles_key, self._obstacles = key, tuple(out)
         return self._obstacles
 
@@ -867,8 +889,8 @@ class View:
         ``MOVED_PX`` of where it is drawn now keeps its position (nothing to send)."""
         if self._layout_input is None or self.projection is None:
             return
-        nodes, labels, headline, handles = self._layout_input
-        key = (labels, headline, self.viewport, handles)
+        nodes, labels, headline, handles, arrows = self._layout_input
+        key = (labels, headline, self.viewport, handles, arrows)
         if (key != self._layout_key or self._layout is None
                 or self._layout_projection is not self.projection):
             carried = None
@@ -882,7 +904,7 @@ class View:
                                        self.projection, self.viewport)
             if carried is None:
                 carried = layout_labels(labels, self.projection, self.viewport,
-                                        fixed=self._handle_obstacles(handles),
+                                        lines=self._handle_obstacles(handles) + arrows,
                                         headline=headline)
                 self._layout_time = now
             self._layout = carried
@@ -989,7 +1011,7 @@ class View:
         # in CI's pixel tests, and is off): the labels follow the camera the browser has.
         self.projection, self.viewport = projection, viewport
         self._apply_layout()
-        nodes, _, headline, _ = self._layout_input
+        nodes, _, headline, _, _ = self._layout_input
         changes = sum(node.commit() for node in nodes)
         if self.leaders is not None:
             changes += self.leaders.commit()
