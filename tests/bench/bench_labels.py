@@ -3,8 +3,9 @@
     python tests/bench/bench_labels.py [--repeat 300] [--baseline PATH]
 
 For a few presets (Explore: every label shown), takes the labels the view lays out at the
-opening camera, with the squares along the drag handles' arrows that they keep clear of, and
-times ``scenes.labels.layout_labels`` on them: at the opening camera and
+opening camera, with the arrows and the drag handles' arrows that they keep clear of (lines;
+a baseline without line obstacles lays the labels out without them), and times
+``scenes.labels.layout_labels`` on them: at the opening camera and
 for an orbit (a camera turned 0.5° per layout about the vertical through the body's centre).
 ``--baseline PATH``: the same inputs (anchor, size, preferred side) laid out, in the same
 run, by the ``scenes/labels.py`` of another checkout (e.g. ``git archive main``). Load average
@@ -54,21 +55,21 @@ def orbit(mod: Any, p: Any, target: np.ndarray, k: int) -> Any:
 
 
 def time_layout(mod: Any, inputs: list[tuple], p: Any, viewport: Any, headline: Any,
-                fixed: list[tuple], target: np.ndarray, repeat: int) -> tuple[float, float]:
+                lines: list[tuple], target: np.ndarray, repeat: int) -> tuple[float, float]:
     labels = [mod.Label(*args) for args in inputs]
-    still_labels = [mod.FixedLabel(*args) for args in fixed]
+    kw = {"lines": [mod.FixedSegment(*args) for args in lines]} if lines else {}
     view = mod.Viewport(viewport.width, viewport.height, viewport.right_limit)
     head = None if headline is None else mod.Headline(*headline)
     proj = mod.Projection(p.eye, p.forward, p.right, p.up, p.half_height_px, p.tan_half_fov,
                           p.near)
     t = time.process_time()
     for _ in range(repeat):
-        mod.layout_labels(labels, proj, view, fixed=still_labels, headline=head)
+        mod.layout_labels(labels, proj, view, headline=head, **kw)
     still = (time.process_time() - t) / repeat * 1e3
     cams = [orbit(mod, proj, target, k) for k in range(1, repeat + 1)]
     t = time.process_time()
     for cam in cams:
-        mod.layout_labels(labels, cam, view, fixed=still_labels, headline=head)
+        mod.layout_labels(labels, cam, view, headline=head, **kw)
     moving = (time.process_time() - t) / repeat * 1e3
     return still, moving
 
@@ -94,18 +95,20 @@ def main() -> None:
                     s.to_explore()
                     s.wait_idle()
                 v = s.view
-                _, labels, headline, handles = v._layout_input
+                _, labels, headline, handles, arrows = v._layout_input
                 inputs = [(lab.anchor, lab.size, lab.first) for lab in labels]
-                # The drag handles' arrows, which the labels keep clear of.
-                fixed = [(f.position, f.size, f.align) for f in v._handle_obstacles(handles)]
+                # The arrows and the drag handles' arrows, which the labels keep clear of.
+                lines = [(f.start, f.end, f.radius, f.half_px)
+                         for f in v._handle_obstacles(handles) + arrows]
                 head = None if headline is None else (headline.size, headline.content,
                                                       headline.centre_of, headline.depth_at)
                 target = np.asarray(v.scales.center, float)
                 for what, mod in mods:
+                    kept = lines if hasattr(mod, "FixedSegment") else []
                     still, moving = time_layout(mod, inputs, v.projection, v.viewport, head,
-                                                fixed, target, args.repeat)
-                    print(f"  {pid:15s} {what:8s} {len(inputs):2d} labels, {len(fixed)} "
-                          f"handle obstacles: layout "
+                                                kept, target, args.repeat)
+                    print(f"  {pid:15s} {what:8s} {len(inputs):2d} labels, {len(kept):2d} "
+                          f"lines kept clear of: layout "
                           f"{still:5.3f} ms at the opening camera, {moving:5.3f} ms per "
                           f"orbit step (CPU)  {load_note()}", flush=True)
     finally:
