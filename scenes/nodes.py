@@ -126,6 +126,16 @@ class Node:
         return self._sent.get(name) if self._sent_show else None
 
     @property
+    def name(self) -> str | None:
+        """The scene name the node is (or will be) created with, when its maker says it (a
+        :class:`Maker`, or a ``partial`` of a ``scene.add_*`` call with the name first)."""
+        name = getattr(self._create, "name", None)
+        if name is None:
+            args = getattr(self._create, "args", ())
+            name = args[0] if args else None
+        return name if isinstance(name, str) else None
+
+    @property
     def handle(self) -> Any:
         """The viser handle (None until the node was first shown)."""
         return self._handle

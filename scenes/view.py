@@ -114,6 +114,9 @@ they are)."""
 LEADER_PX = 9.0
 """A label whose box is farther than this from its anchor gets a leader line to it."""
 LEADER = (120, 120, 120)
+LEADER_MOVED_PX = 0.25
+"""A leader line whose ends moved less than this on screen, relative to its label, is not
+sent again."""
 HANDLE_OBSTACLE_PX = 10.0
 """The width of the band along a drag handle's arrows that labels keep clear of (CSS px;
 presentation mode: times ``PRESENT_THICKNESS``, as the handles' lines)."""
@@ -182,7 +185,9 @@ class View:
         it reports its camera whenever its canvas is resized (viser lowers the canvas's pixel
         ratio when frames are slow), also before it has applied a camera just sent. Cleared
         when the browser reports the camera the server set, or one of its own."""
-        self.leaders: Node | None = None
+        self._leader_of: dict[Node, Node] = {}
+        """Each label's leader line (:meth:`_leader_node`), once it has needed one."""
+        self._leader_thickness = 0.0
         self._leader_memo: tuple[Projection, Viewport, dict[tuple[Label, Box], Any]] | None = None
         """The last update's leader lines by (label, box), for the camera and viewport they
         were drawn for (a drag step leaves most labels where they were)."""
@@ -286,6 +291,7 @@ class View:
 
     def clear(self) -> None:
         """Remove every node of the current preset from the browser."""
+        self._drop_leaders()
         for node in self._nodes:
             node.remove()
         for handle in self._static:
@@ -413,8 +419,10 @@ class View:
                                             anchor="bottom-right", scale=0.85)
         self.axis_velocity_label = self._label(f"{root}_axis_velocity_label", "pω",
                                                scale=0.85)
-        # Leader lines from labels set apart from what they name (one node for all).
-        self.leaders = self._lines(f"{root}_leaders", LEADER, 0.003 * t * L)
+        # Leader lines from labels set apart from what they name: one per label, made when
+        # first needed, a child of its label (it moves with the label: nothing to send
+        # while a drag carries the label along with what it names).
+        self._leader_thickness = 0.003 * t * L
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
         self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
@@ -761,7 +769,8 @@ class View:
             wheres.append(vec3(self.gizmo_position(kind, i, state)))
         self._place_labels(results, pts, tuple(wheres) if handles else ())
 
-        changes = sum(node.commit() for node in self._nodes) + self.world_label.commit()
+        changes = (sum(node.commit() for node in self._nodes) + self.world_label.commit()
+                   + sum(leader.commit() for leader in self._leader_of.values()))
         if handles != self._handles_sent:
             for gizmo in self.gizmos:
                 gizmo.visible = handles
@@ -916,8 +925,13 @@ class View:
                 self.verdict.show(anchor="center-center", position=layout.headline)
             else:
                 self.verdict.hide()
-        self._leaders(labels, layout)
-        for node, position, box in zip(nodes, layout.labels, layout.boxes):
+        memo = self._leader_memo
+        if memo is None or memo[0] is not self.projection or memo[1] != self.viewport:
+            memo = (self.projection, self.viewport, {})
+        known: dict[tuple[Label, Box], Any] = memo[2]
+        kept: dict[tuple[Label, Box], Any] = {}
+        placed: set[Node] = set()
+        for node, label, position, box in zip(nodes, labels, layout.labels, layout.boxes):
             if position is None or box is None:
                 node.hide()
                 continue
@@ -930,36 +944,60 @@ class View:
                         seen[1] - cy) <= MOVED_PX:
                     position = now
             node.set(position=position)
-
-    def _leaders(self, labels: Sequence[Label], layout: Layout) -> None:
-        """A thin line from each anchor to its label's box, for the labels the layout had to
-        set apart (farther than ``LEADER_PX``): which point a label names stays clear."""
-        assert self.projection is not None
-        memo = self._leader_memo
-        if memo is None or memo[0] is not self.projection or memo[1] != self.viewport:
-            memo = (self.projection, self.viewport, {})
-        known = memo[2]
-        kept: dict[tuple[Label, Box], Any] = {}
-        segs = []
-        for label, box in zip(labels, layout.boxes):
-            if box is None:
-                continue
-            key = (label, box)  # the same label in the same box: the same leader, if any
-            seg = known.get(key, _UNKNOWN)  # one hash of a Label: its fields, each time
+            spot = (label, box)  # the same label in the same box: the same leader, if any
+            seg = known.get(spot, _UNKNOWN)  # one hash of a Label: its fields, each time
             if seg is _UNKNOWN:
                 seg = self._leader(label, box)
-            kept[key] = seg
+            kept[spot] = seg
             if seg is not None:
-                segs.append(seg)
+                self._show_leader(node, seg, position)
+                placed.add(node)
         self._leader_memo = (memo[0], memo[1], kept)  # this update's labels only
-        if segs and self.leaders is not None:
-            self.leaders.show(points=np.array(segs, dtype=np.float32))
-        elif self.leaders is not None:
-            self.leaders.hide()
+        for node, leader in self._leader_of.items():
+            if node not in placed:
+                leader.hide()
 
-    def _leader(self, label: Label, box: Box) -> tuple[Vec3, Vec3] | None:
-        """The leader line from ``label``'s first anchor on screen to its box, or None (no
-        anchor on screen, or the box within ``LEADER_PX`` of it)."""
+    def _leader_node(self, label: Node) -> Node | None:
+        """The leader line of ``label`` (made the first time it needs one): a child of the
+        label's node, so that it moves with the label."""
+        leader = self._leader_of.get(label)
+        if leader is None and label.name is not None:
+            leader = Node(partial(self.scene.add_line_segments, f"{label.name}/leader",
+                                  thickness=self._leader_thickness), assign=fastprops.assign)
+            leader.set(colors=LEADER)
+            self._leader_of[label] = leader
+        return leader
+
+    def _show_leader(self, label: Node, seg: tuple[Vec3, Vec3, float], at: Vec3) -> None:
+        """Show ``label``'s leader from ``seg[0]`` to ``seg[1]`` (world points), the label
+        drawn at ``at``: as points relative to the label, unchanged (nothing sent) while they
+        are within ``seg[2]`` (``LEADER_MOVED_PX`` on screen) of the ones drawn, as when a
+        drag carries the label along with what it names."""
+        leader = self._leader_node(label)
+        if leader is None:
+            return
+        (sx, sy, sz), (ex, ey, ez), tol = seg
+        ax, ay, az = at
+        rel = (sx - ax, sy - ay, sz - az, ex - ax, ey - ay, ez - az)
+        drawn = leader.get("points")
+        if drawn is not None and max(abs(a - b) for a, b in zip(drawn.ravel().tolist(),
+                                                                 rel)) <= tol:
+            leader.show()
+        else:
+            leader.show(points=np.array(rel, dtype=np.float32).reshape(1, 2, 3))
+
+    def _drop_leaders(self) -> None:
+        """Remove every leader line from the browser (before their labels: removing a label
+        removes its children with it)."""
+        for leader in self._leader_of.values():
+            leader.remove()
+        self._leader_of = {}
+        self._leader_memo = None
+
+    def _leader(self, label: Label, box: Box) -> tuple[Vec3, Vec3, float] | None:
+        """The leader line from ``label``'s first anchor on screen to its box (world points,
+        and how far in the world its ends may move unsent), or None (no anchor on screen, or
+        the box within ``LEADER_PX`` of it)."""
         assert self.projection is not None
         for point in (label.anchor, *label.also):
             px = self.projection.to_screen(point)
@@ -974,7 +1012,11 @@ class View:
             return None
         start = 4.0 / d  # from 4 px off the anchor (its marker stays clear)
         sx, sy = px[0] + start * (nx - px[0]), px[1] + start * (ny - px[1])
-        return (self.projection.to_world(sx, sy, px[2]), self.projection.to_world(nx, ny, px[2]))
+        # The world length of LEADER_MOVED_PX at the anchor's depth (what ends may move by).
+        unit = math.dist(self.projection.to_world(0.0, 0.0, px[2]),
+                         self.projection.to_world(LEADER_MOVED_PX, 0.0, px[2]))
+        return (self.projection.to_world(sx, sy, px[2]), self.projection.to_world(nx, ny, px[2]),
+                unit)
 
     def follow_camera(self, position: Sequence[float], wxyz: Sequence[float], fov: float,
                       width: float, height: float) -> int:
@@ -1013,8 +1055,7 @@ class View:
         self._apply_layout()
         nodes, _, headline, _, _ = self._layout_input
         changes = sum(node.commit() for node in nodes)
-        if self.leaders is not None:
-            changes += self.leaders.commit()
+        changes += sum(leader.commit() for leader in self._leader_of.values())
         if headline is not None:
             changes += self.verdict.commit()
         return changes

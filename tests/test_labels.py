@@ -809,3 +809,98 @@ def test_labels_keep_clear_of_the_drag_handles_and_the_arrows(present: bool, wid
         # Labels twice the size: a label whose every spot is taken goes where it covers least
         # (example-8.2.1a's "✖ P1–P2 disagree", on the edge of P1's handle): one in all.
         assert len(found) <= 1, found
+
+
+def _leader_checks(v: Any) -> int:
+    """Every label the layout set apart (farther than LEADER_PX from its anchor) has a leader
+    line, a child of its label's node, from 4 px off the anchor to the nearest point of the
+    label's box (within LEADER_MOVED_PX: an end that moved less is not sent again); no other
+    label has one shown. Returns the number of leaders shown."""
+    from scenes.view import LEADER_MOVED_PX, LEADER_PX
+
+    p = v.projection
+    nodes, labels, _, _, _ = v._layout_input
+    shown = 0
+    for node, label, box in zip(nodes, labels, v._layout.boxes):
+        leader = v._leader_of.get(node)
+        if box is None or not node.shown:
+            assert leader is None or not leader.shown, node.text
+            continue
+        anchor = p.to_screen(label.anchor)
+        if anchor is None or not v.viewport.shows(anchor[0], anchor[1]):
+            continue  # named at another of its spots
+        nx, ny = min(max(anchor[0], box[0]), box[2]), min(max(anchor[1], box[1]), box[3])
+        far = float(np.hypot(nx - anchor[0], ny - anchor[1]))
+        if far <= LEADER_PX:
+            assert leader is None or not leader.shown, node.text
+            continue
+        assert leader is not None and leader.shown, node.text
+        assert leader.name == f"{node.name}/leader"
+        start, end = np.add(leader.get("points").reshape(2, 3), node.position)
+        s_px, e_px = p.to_screen(start), p.to_screen(end)
+        assert s_px is not None and e_px is not None
+        off = LEADER_MOVED_PX + 0.05  # (an end may lag by that much, unsent; perspective)
+        assert np.hypot(s_px[0] - anchor[0], s_px[1] - anchor[1]) == pytest.approx(4.0, abs=off)
+        assert (e_px[0], e_px[1]) == pytest.approx((nx, ny), abs=off), node.text
+        shown += 1
+    return shown
+
+
+def drawn_leaders(v: Any) -> set[str]:
+    return {leader.name for leader in v._leader_of.values() if leader.shown}
+
+
+def test_a_label_set_apart_has_a_leader_line_that_moves_with_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A label the layout had to set apart from what it names gets a thin line from next to
+    its anchor to its box (which point it names stays clear), drawn as a child of the
+    label's node; the drag steps that carry labels along with their anchors send few of
+    their leader lines (a leader moves with its label: it is sent again only where
+    perspective or a label kept within MOVED_PX of its spot moved its ends by more than
+    LEADER_MOVED_PX; 4 of 46 moves here, where one leader per move would be 46), and the full
+    layout at the release draws each leader to its label's new box."""
+    import scenes.view as view_module
+    from tests.test_session import fire_gizmo, make_session
+
+    calls: list[int] = []
+    real = view_module.layout_labels
+
+    def counting(*args: object, **kwargs: object) -> object:
+        calls.append(1)
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(view_module, "layout_labels", counting)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    sent: list[Any] = []
+    ws = server._websock_server
+    inner = ws.queue_message
+
+    def recording(message: Any) -> None:
+        sent.append(message)
+        inner(message)
+
+    ws.queue_message = recording
+    try:
+        with make_session(server, "example-8.3.1") as s:
+            v = s.view
+            assert _leader_checks(v) >= 1  # the opening scene sets some labels apart
+            tip = v.gizmo_position("velocities", 0, s.state)
+            fire_gizmo(s, 0, tip, "start")
+            label_moves = leader_moves = 0
+            for k in range(1, 13):
+                del sent[:], calls[:]
+                fire_gizmo(s, 0, tip + 0.002 * k * np.array([0.0, 0.3, 1.0]))
+                names = [str(getattr(m, "name", "")) for m in sent]
+                moved = [n for n in names if n.endswith("_label")]
+                leaders = [n for n in names if n.endswith("/leader")]
+                if not calls:  # a carried step
+                    with_leaders = [n for n in moved if f"{n}/leader" in drawn_leaders(v)]
+                    label_moves += len(with_leaders)
+                    leader_moves += len(set(leaders) & {f"{n}/leader" for n in with_leaders})
+            assert label_moves >= 10
+            assert leader_moves <= 0.2 * label_moves
+            fire_gizmo(s, 0, tip + 0.03 * np.array([0.0, 0.3, 1.0]), "end")
+            assert calls  # the release is laid out in full
+            assert _leader_checks(v) >= 1
+    finally:
+        server.stop()
