@@ -289,8 +289,10 @@ _ORDERS = {first: [RING.index(first)] + [k for k in range(len(RING)) if RING[k] 
            for first in RING}
 _STEPS = np.arange(RING_STEPS, dtype=float)
 _UNIT_F = [(float(u[0]), float(u[1])) for u in _UNIT]
-FAST_STEPS = 2
+FAST_STEPS = 3
 """Ring steps tried one spot at a time before every spot is costed at once."""
+_FAST_REACH = STEP_PX * (FAST_STEPS - 1) + 1.0
+"""How much farther than the first ring those spots reach (px; one more for rounding)."""
 
 
 Segment = tuple[float, float, float, float, float]
@@ -301,18 +303,33 @@ def _inside_length(box: Box, seg: Segment) -> float:
     """Length (px) of the segment ``seg`` inside ``box`` widened by the segment's half width
     on every side (Liang–Barsky clipping): 0 when the line passes clear of the box."""
     x0, y0, x1, y1, hw = seg
-    bx0, by0, bx1, by1 = box[0] - hw, box[1] - hw, box[2] + hw, box[3] + hw
     dx, dy = x1 - x0, y1 - y0
     t0, t1 = 0.0, 1.0
-    for p, q in ((-dx, x0 - bx0), (dx, bx1 - x0), (-dy, y0 - by0), (dy, by1 - y0)):
-        if p == 0.0:  # parallel to these sides: on or outside one of them is clear
-            if q <= 0.0:
-                return 0.0
-        elif p < 0.0:
-            t0 = max(t0, q / p)
-        else:
-            t1 = min(t1, q / p)
-    return max(t1 - t0, 0.0) * math.hypot(dx, dy)
+    # Where the line crosses the box's left and right sides (on or outside one: clear).
+    if dx == 0.0:
+        if x0 <= box[0] - hw or x0 >= box[2] + hw:
+            return 0.0
+    else:
+        a, b = (box[0] - hw - x0) / dx, (box[2] + hw - x0) / dx
+        if a > b:
+            a, b = b, a
+        if a > t0:
+            t0 = a
+        if b < t1:
+            t1 = b
+    # ... and its bottom and top.
+    if dy == 0.0:
+        if y0 <= box[1] - hw or y0 >= box[3] + hw:
+            return 0.0
+    else:
+        a, b = (box[1] - hw - y0) / dy, (box[3] + hw - y0) / dy
+        if a > b:
+            a, b = b, a
+        if a > t0:
+            t0 = a
+        if b < t1:
+            t1 = b
+    return (t1 - t0) * math.hypot(dx, dy) if t1 > t0 else 0.0
 
 
 class _Obstacles:
@@ -340,6 +357,18 @@ class _Obstacles:
         self.line_bounds.append((min(x0, x1) - hw, min(y0, y1) - hw, max(x0, x1) + hw,
                                  max(y0, y1) + hw))
         self._lines = None
+
+    def near(self, region: Box) -> _Obstacles:
+        """The obstacles that reach into ``region``: all that a box inside it can hit (a
+        label tries its nearest spots against these few, not against every obstacle)."""
+        x0, y0, x1, y1 = region
+        sub = _Obstacles()
+        sub.rows = [r for r in self.rows if r[2] > x0 and r[0] < x1 and r[3] > y0 and r[1] < y1]
+        for seg, b in zip(self.lines, self.line_bounds):
+            if b[2] >= x0 and b[0] <= x1 and b[3] >= y0 and b[1] <= y1:
+                sub.lines.append(seg)
+                sub.line_bounds.append(b)
+        return sub
 
     def hits(self, box: Box) -> bool:
         """Whether ``box`` overlaps any obstacle (by more than TOUCH_PX each way; a line by
@@ -411,6 +440,8 @@ def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) ->
     order = _ORDERS.get(label.first)
     if order is None:
         raise ValueError(f"not a ring direction: {label.first}")
+    reach_x, reach_y = w + 5 + _FAST_REACH, h + 3 + _FAST_REACH  # what those spots span
+    near = obstacles.near((px[0] - reach_x, px[1] - reach_y, px[0] + reach_x, px[1] + reach_y))
     for step in range(FAST_STEPS):
         for k in order:
             sx, sy = RING[k]
@@ -419,14 +450,16 @@ def _place(px: Vec3, label: Label, obstacles: _Obstacles, viewport: Viewport) ->
             by = px[1] + sy * (h / 2 + 3) + uy * STEP_PX * step - h / 2
             if x0 <= bx and bx + w <= x1 and y0 <= by and by + h <= y1:
                 box = (bx, by, bx + w, by + h)
-                if not obstacles.hits(box):
+                if not near.hits(box):
                     return box
     cand = _candidates(px, label)
     # Shift each spot into the viewport (a label wider than the screen stays off it).
     dx = np.maximum(x0 - cand[..., 0], 0.0) - np.maximum(cand[..., 2] - x1, 0.0)
     dy = np.maximum(y0 - cand[..., 1], 0.0) - np.maximum(cand[..., 3] - y1, 0.0)
     shifted = cand + np.stack([dx, dy, dx, dy], axis=-1)
-    cost = (obstacles.covered(shifted) + _STEPS[:, None]
+    low, high = shifted.min(axis=(0, 1)), shifted.max(axis=(0, 1))
+    near = obstacles.near((float(low[0]), float(low[1]), float(high[2]), float(high[3])))
+    cost = (near.covered(shifted) + _STEPS[:, None]
             + SHIFT_COST * (np.abs(dx) + np.abs(dy))
             + (OFF_SCREEN_COST if w > x1 - x0 or h > y1 - y0 else 0.0))
     flat = cost.ravel()

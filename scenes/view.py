@@ -900,6 +900,7 @@ class View:
             return
         nodes, labels, headline, handles, arrows = self._layout_input
         key = (labels, headline, self.viewport, handles, arrows)
+        fresh = False  # laid out anew (else carried along, or the last layout as it is)
         if (key != self._layout_key or self._layout is None
                 or self._layout_projection is not self.projection):
             carried = None
@@ -916,6 +917,7 @@ class View:
                                         lines=self._handle_obstacles(handles) + arrows,
                                         headline=headline)
                 self._layout_time = now
+                fresh = True
             self._layout = carried
             self._layout_key = key
             self._layout_projection = self.projection
@@ -944,6 +946,9 @@ class View:
                         seen[1] - cy) <= MOVED_PX:
                     position = now
             node.set(position=position)
+            if not fresh:  # its leader, a child of its node, moved with it: kept as it is
+                placed.add(node)
+                continue
             spot = (label, box)  # the same label in the same box: the same leader, if any
             seg = known.get(spot, _UNKNOWN)  # one hash of a Label: its fields, each time
             if seg is _UNKNOWN:
@@ -952,7 +957,8 @@ class View:
             if seg is not None:
                 self._show_leader(node, seg, position)
                 placed.add(node)
-        self._leader_memo = (memo[0], memo[1], kept)  # this update's labels only
+        if fresh:
+            self._leader_memo = (memo[0], memo[1], kept)  # this update's labels only
         for node, leader in self._leader_of.items():
             if node not in placed:
                 leader.hide()
@@ -971,8 +977,9 @@ class View:
     def _show_leader(self, label: Node, seg: tuple[Vec3, Vec3, float], at: Vec3) -> None:
         """Show ``label``'s leader from ``seg[0]`` to ``seg[1]`` (world points), the label
         drawn at ``at``: as points relative to the label, unchanged (nothing sent) while they
-        are within ``seg[2]`` (``LEADER_MOVED_PX`` on screen) of the ones drawn, as when a
-        drag carries the label along with what it names."""
+        are within ``seg[2]`` (``LEADER_MOVED_PX`` on screen) of the ones drawn. (Between
+        full layouts, a drag carries labels along with what they name, and their leaders,
+        children of their nodes, with them: they are not worked out again.)"""
         leader = self._leader_node(label)
         if leader is None:
             return

@@ -854,11 +854,9 @@ def test_a_label_set_apart_has_a_leader_line_that_moves_with_it(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """A label the layout had to set apart from what it names gets a thin line from next to
     its anchor to its box (which point it names stays clear), drawn as a child of the
-    label's node; the drag steps that carry labels along with their anchors send few of
-    their leader lines (a leader moves with its label: it is sent again only where
-    perspective or a label kept within MOVED_PX of its spot moved its ends by more than
-    LEADER_MOVED_PX; 4 of 46 moves here, where one leader per move would be 46), and the full
-    layout at the release draws each leader to its label's new box."""
+    label's node; the drag steps that carry labels along with their anchors send no leader
+    line (each moves with its label), and the full layout at the release draws each leader
+    to its label's new box."""
     import scenes.view as view_module
     from tests.test_session import fire_gizmo, make_session
 
@@ -886,19 +884,17 @@ def test_a_label_set_apart_has_a_leader_line_that_moves_with_it(
             assert _leader_checks(v) >= 1  # the opening scene sets some labels apart
             tip = v.gizmo_position("velocities", 0, s.state)
             fire_gizmo(s, 0, tip, "start")
-            label_moves = leader_moves = 0
+            carried_steps = 0
             for k in range(1, 13):
                 del sent[:], calls[:]
                 fire_gizmo(s, 0, tip + 0.002 * k * np.array([0.0, 0.3, 1.0]))
                 names = [str(getattr(m, "name", "")) for m in sent]
-                moved = [n for n in names if n.endswith("_label")]
+                moved = [n for n in names if f"{n}/leader" in drawn_leaders(v)]
                 leaders = [n for n in names if n.endswith("/leader")]
-                if not calls:  # a carried step
-                    with_leaders = [n for n in moved if f"{n}/leader" in drawn_leaders(v)]
-                    label_moves += len(with_leaders)
-                    leader_moves += len(set(leaders) & {f"{n}/leader" for n in with_leaders})
-            assert label_moves >= 10
-            assert leader_moves <= 0.2 * label_moves
+                if not calls:  # a carried step: labels moved (some with leaders), no leader
+                    carried_steps += bool(moved)
+                    assert not leaders, (moved, leaders)
+            assert carried_steps >= 3
             fire_gizmo(s, 0, tip + 0.03 * np.array([0.0, 0.3, 1.0]), "end")
             assert calls  # the release is laid out in full
             assert _leader_checks(v) >= 1
