@@ -323,7 +323,7 @@ class View:
         L = sc.size
         t = PRESENT_THICKNESS if self.present else 1.0
         if self.world_label.scale != label_scale(0.9, self.present):
-            self.world_label.remove()
+            self._remove(self.world_label)
             self.world_label = self._world_label()
         if self.world_label not in self.labels:
             self.labels.append(self.world_label)
@@ -480,7 +480,7 @@ class View:
         for i in range(n, n_old):
             for node in (self.point_nodes[i], self.point_labels[i], self.vector_labels[i],
                          self.acc_labels[i]):
-                node.remove()
+                self._remove(node)
                 self._nodes.remove(node)
                 if node in self.labels:
                     self.labels.remove(node)
@@ -491,7 +491,7 @@ class View:
         del self.gizmos[n:], self._gizmo_sent[n:]
         for key in [k for k in self.pair_labels if k[1] >= n]:
             node = self.pair_labels.pop(key)
-            node.remove()
+            self._remove(node)
             self._nodes.remove(node)
             self.labels.remove(node)
         for i in range(n_old, n):
@@ -992,6 +992,14 @@ class View:
             leader.show()
         else:
             leader.show(points=np.array(rel, dtype=np.float32).reshape(1, 2, 3))
+
+    def _remove(self, node: Node) -> None:
+        """Remove ``node`` from the browser, its leader line first (a node takes its
+        children with it: the leader's handle would be left removed under it)."""
+        leader = self._leader_of.pop(node, None)
+        if leader is not None:
+            leader.remove()
+        node.remove()
 
     def _drop_leaders(self) -> None:
         """Remove every leader line from the browser (before their labels: removing a label

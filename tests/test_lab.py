@@ -69,12 +69,17 @@ def test_adding_a_point_adds_a_field_an_arrow_and_the_motions_velocity(
         assert not np.allclose(s.state.array("velocities")[3], want)
 
 
-def test_removing_a_point_moves_the_later_ones_up(server: viser.ViserServer) -> None:
-    with make_session(server, "example-8.2.1c") as s:
+def test_removing_a_point_moves_the_later_ones_up(server: viser.ViserServer,
+                                                  caplog: pytest.LogCaptureFixture) -> None:
+    with make_session(server, "example-8.2.1c") as s, caplog.at_level(logging.ERROR):
         act(s, "add_point", "1, 1, 1")
         act(s, "add_point", "1, 0, 0")
         assert s.state.n == 5
         handles = list(s.view.gizmos[:4])
+        # (some of the labels removed with the last point have leader lines: children of
+        # their nodes, removed with them, not left behind to be hidden)
+        gone = (s.view.point_labels[4], s.view.vector_labels[4], s.view.acc_labels[4])
+        assert any(label in s.view._leader_of for label in gone)
         act(s, "remove_point", 1)  # P2
         assert s.state.labels == ["P1", "P3", "P5", "P6"]  # P4 is the preset's marked corner
         assert np.array_equal(s.state.points()[1], [0, 1, 1])
@@ -85,6 +90,8 @@ def test_removing_a_point_moves_the_later_ones_up(server: viser.ViserServer) -> 
         assert [n.text for n in s.view.vector_labels] == ["ṗ1", "ṗ3", "ṗ5", "ṗ6"]
         assert s.panel.fields[("points", 1)].value == s.state.vectors["points"][1].text
         assert "Removed P2" in s.lab.panel.points_status.html
+        assert not any(label in s.view._leader_of for label in gone)
+        assert not [r for r in caplog.records if r.levelno >= logging.ERROR], caplog.text
 
 
 def test_three_points_at_least_twelve_at_most_and_bad_text_refused(
