@@ -35,10 +35,16 @@ def parse_vector_with(text: str, where: str, component: Callable[[str], T]) -> l
     if len(text) > MAX_VECTOR_LENGTH:
         raise ExpressionError(f"the entry is too long: {len(text)} characters (at most "
                               f"{MAX_VECTOR_LENGTH})", text=text, position=None, where=where)
+    if not text.strip():
+        raise ExpressionError("the entry is empty: expected 3 components separated by commas",
+                              text=text, position=None, where=where)
     pieces = _split_components(text)
     if len(pieces) != 3:
-        raise ExpressionError(f"expected 3 components separated by commas, got {len(pieces)}",
-                              text=text, position=None, where=where)
+        hint = ""
+        if len(pieces) == 1 and len(text.split()) == 3:  # "1 2 3"
+            hint = f" (separate them with commas: {', '.join(text.split())})"
+        raise ExpressionError(f"expected 3 components separated by commas, got "
+                              f"{len(pieces)}{hint}", text=text, position=None, where=where)
     out: list[T] = []
     for k, (offset, piece) in enumerate(pieces):
         start = offset + len(piece) - len(piece.lstrip())

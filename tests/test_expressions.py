@@ -492,7 +492,11 @@ def test_vector_text_error_points_at_the_character_in_the_whole_field(
     ("1, 2", "expected 3 components separated by commas, got 2"),
     ("1, 2, 3, 4", "expected 3 components separated by commas, got 4"),
     ("(1, 2), (3)", "expected 3 components separated by commas, got 2"),
-    ("", "expected 3 components separated by commas, got 1"),
+    ("", "the entry is empty: expected 3 components separated by commas"),
+    ("  ", "the entry is empty: expected 3 components separated by commas"),
+    ("1 2 3", "expected 3 components separated by commas, got 1 (separate them with commas: "
+              "1, 2, 3)"),
+    ("abc", "expected 3 components separated by commas, got 1"),
     ("1, " * 300 + "1", "the entry is too long: 901 characters (at most 800)"),
 ])
 def test_vector_text_refuses_the_whole_field_without_a_position(text: str, reason: str) -> None:
