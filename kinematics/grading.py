@@ -449,8 +449,10 @@ def grade(key: AnswerKey, response: Response) -> Grade:
     is :attr:`Verdict.UNPARSABLE`, with the parse error in the message)."""
     if isinstance(key, TextKey):
         text = response if isinstance(response, str) else " ".join(response)
-        said = "answered" if text.strip() else "no answer given"
-        return Grade(Verdict.UNGRADED, Feedback.UNGRADED, f"Not graded (free text): {said}.")
+        if not text.strip():  # (an empty "Done" would show the model explanation for nothing)
+            return Grade(Verdict.UNPARSABLE, Feedback.EMPTY, "Nothing written yet: write your "
+                         "explanation, then click Done (Reveal shows the model one).")
+        return Grade(Verdict.UNGRADED, Feedback.UNGRADED, "Not graded (free text): answered.")
     graders: dict[type, Callable[[object, Response], Grade]] = {
         VectorKey: grade_vector,  # type: ignore[dict-item]
         NumberKey: grade_number,  # type: ignore[dict-item]

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from kinematics.answer_keys import Grade, Verdict
+from kinematics.answer_keys import Feedback, Grade, Verdict
 from kinematics.display import exact_text, format_float, mathml
 from scenes.math_text import math_element, typeset
 from scenes.presets import Part, Preset
@@ -87,8 +87,10 @@ def feedback_html(part: Part, pp: PartProgress) -> str:
     """The verdict of the last answer (icon and words), the attempts, a parse error."""
     out = []
     if pp.error is not None:
+        heading = ("Nothing to check:" if pp.error.code is Feedback.EMPTY
+                   else "Cannot read this answer:")
         out.append(f'<div class="verdict warn" role="alert"><span class="icon" '
-                   f'aria-hidden="true">⚠</span> <b>Cannot read this answer:</b> '
+                   f'aria-hidden="true">⚠</span> <b>{heading}</b> '
                    f"{esc(pp.error.message)}</div>")
     g = pp.grade
     # Beside a reading error, the verdict is that of an earlier answer: it says so (a

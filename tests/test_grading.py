@@ -273,7 +273,11 @@ def test_line_direction_tolerance_both_sides() -> None:
 def test_free_text_is_never_graded() -> None:
     g = grade(TextKey(), "Because the edge P2P3 is rigid.")
     assert g.verdict is Verdict.UNGRADED and g.message == "Not graded (free text): answered."
-    assert grade(TextKey(), "").message == "Not graded (free text): no answer given."
+    for empty in ("", "  \n ", ["", " "]):
+        g = grade(TextKey(), empty)
+        assert g.verdict is Verdict.UNPARSABLE and g.code is Feedback.EMPTY
+        assert g.message == ("Nothing written yet: write your explanation, then click Done "
+                             "(Reveal shows the model one).")
 
 
 # ----------------------------------------------------------------------------- properties

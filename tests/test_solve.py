@@ -102,6 +102,16 @@ def test_free_text_is_not_graded_and_earns_the_model_explanation() -> None:
     assert "not graded" in feedback_html(EX.part("b"), a.progress["b"])
 
 
+def test_an_empty_explanation_is_not_done_and_earns_nothing() -> None:
+    """"Done" with nothing written says so and does not show the model explanation (it
+    would be a reveal that is not counted as one)."""
+    a = Attempt(EX)
+    g = a.check("b", "   ")
+    assert g.verdict is Verdict.UNPARSABLE and a.earned() == set()
+    assert a.progress["b"].attempts == 0 and not a.progress["b"].revealed
+    assert "Nothing written yet" in feedback_html(EX.part("b"), a.progress["b"])
+
+
 def test_explore_reveals_everything() -> None:
     a = Attempt(EX)
     a.to_explore()
