@@ -448,10 +448,9 @@ class View:
         self.point_nodes.append(self._sphere(name, 0.018 * L, GREY))
         self.point_labels.append(self._label(f"{name}_label", state.labels[i], scale=1.1))
         self.vector_labels.append(self._label(
-            f"{name}_vector_label", vector_name(self._vector_symbol, state.labels[i]),
-            scale=0.9))
+            f"{name}_vector_label", vector_name(self._vector_symbol, state.labels[i])))
         self.acc_labels.append(self._label(f"{name}_acc_label",
-                                           vector_name("p̈", state.labels[i]), scale=0.9))
+                                           vector_name("p̈", state.labels[i])))
         self._gizmo_offset.append(np.zeros(3))
         if not self._with_handles:  # Solve mode: the data are fixed
             return
