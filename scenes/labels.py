@@ -299,36 +299,27 @@ Segment = tuple[float, float, float, float, float]
 """A line on screen that labels keep clear of: (x0, y0, x1, y1, half its width), px."""
 
 
+def _clip(t0: float, t1: float, start: float, d: float, low: float, high: float
+          ) -> tuple[float, float]:
+    """The part [t0, t1] of the line ``start + t·d`` (one coordinate) between ``low`` and
+    ``high``, as t (empty, t1 <= t0, when the line runs outside them; on a side is clear)."""
+    if d == 0.0:
+        return (t0, t1) if low < start < high else (1.0, 0.0)
+    a, b = (low - start) / d, (high - start) / d
+    if a > b:
+        a, b = b, a
+    return (a if a > t0 else t0), (b if b < t1 else t1)
+
+
 def _inside_length(box: Box, seg: Segment) -> float:
     """Length (px) of the segment ``seg`` inside ``box`` widened by the segment's half width
     on every side (Liang–Barsky clipping): 0 when the line passes clear of the box."""
     x0, y0, x1, y1, hw = seg
     dx, dy = x1 - x0, y1 - y0
-    t0, t1 = 0.0, 1.0
-    # Where the line crosses the box's left and right sides (on or outside one: clear).
-    if dx == 0.0:
-        if x0 <= box[0] - hw or x0 >= box[2] + hw:
-            return 0.0
-    else:
-        a, b = (box[0] - hw - x0) / dx, (box[2] + hw - x0) / dx
-        if a > b:
-            a, b = b, a
-        if a > t0:
-            t0 = a
-        if b < t1:
-            t1 = b
-    # ... and its bottom and top.
-    if dy == 0.0:
-        if y0 <= box[1] - hw or y0 >= box[3] + hw:
-            return 0.0
-    else:
-        a, b = (box[1] - hw - y0) / dy, (box[3] + hw - y0) / dy
-        if a > b:
-            a, b = b, a
-        if a > t0:
-            t0 = a
-        if b < t1:
-            t1 = b
+    t0, t1 = _clip(0.0, 1.0, x0, dx, box[0] - hw, box[2] + hw)  # its left and right sides
+    if t1 <= t0:
+        return 0.0
+    t0, t1 = _clip(t0, t1, y0, dy, box[1] - hw, box[3] + hw)  # ... its bottom and top
     return (t1 - t0) * math.hypot(dx, dy) if t1 > t0 else 0.0
 
 

@@ -590,22 +590,33 @@ def test_a_layout_is_not_carried_for_other_labels_or_an_anchor_leaving_the_scree
                         VIEWPORT) is None  # another preferred side
 
 
-def test_a_drag_lays_labels_out_a_few_times_a_second_and_the_release_in_full(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    """Drag steps between full layouts carry the labels (the dragged arrow's name keeps its
-    offset from the moving tip); the release is laid out in full, exactly as a fresh layout
-    of the final data would be."""
+def count_layouts(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """The view's full label layouts from now on: one entry per call (the list is live)."""
+    import functools
+
     import scenes.view as view_module
-    from tests.test_session import fire_gizmo, make_session
 
     calls: list[int] = []
     real = view_module.layout_labels
 
+    @functools.wraps(real)
     def counting(*args: object, **kwargs: object) -> object:
         calls.append(1)
         return real(*args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(view_module, "layout_labels", counting)
+    return calls
+
+
+def test_a_drag_lays_labels_out_a_few_times_a_second_and_the_release_in_full(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Drag steps between full layouts carry the labels (the dragged arrow's name keeps its
+    offset from the moving tip); the release is laid out in full, exactly as a fresh layout
+    of the final data would be."""
+    from tests.test_session import fire_gizmo, make_session
+
+    calls = count_layouts(monkeypatch)
+    real = layout_labels
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         with make_session(server, "example-8.3.1") as s:
@@ -857,17 +868,9 @@ def test_a_label_set_apart_has_a_leader_line_that_moves_with_it(
     label's node; the drag steps that carry labels along with their anchors send no leader
     line (each moves with its label), and the full layout at the release draws each leader
     to its label's new box."""
-    import scenes.view as view_module
     from tests.test_session import fire_gizmo, make_session
 
-    calls: list[int] = []
-    real = view_module.layout_labels
-
-    def counting(*args: object, **kwargs: object) -> object:
-        calls.append(1)
-        return real(*args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(view_module, "layout_labels", counting)
+    calls = count_layouts(monkeypatch)
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     sent: list[Any] = []
     ws = server._websock_server
