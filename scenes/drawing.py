@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
+from kinematics import vec3
+
 if TYPE_CHECKING:
     import trimesh
 
@@ -146,10 +148,8 @@ def beside(a: np.ndarray, b: np.ndarray, toward: np.ndarray,
     w = np.asarray(toward, float) - a
     dd = float(d @ d)
     across = w - (float(w @ d) / dd) * d if dd > 0.0 else np.zeros(3)
-    # sqrt of the dot product: np.linalg.norm's own value for a vector, at a fraction of
-    # its call's cost (a drag step draws several of these).
-    n = float(np.sqrt(across @ across))
-    if n <= 1e-9 * max(dd ** 0.5, float(np.sqrt(w @ w))):
+    n = vec3.norm(across.tolist())  # (math.hypot: a fraction of np.linalg.norm's call)
+    if n <= 1e-9 * max(dd ** 0.5, vec3.norm(w.tolist())):
         return a, b
     shift = (gap / n) * across
     return a + shift, b + shift
@@ -168,7 +168,7 @@ def rotation_from_x(direction: np.ndarray) -> tuple[float, float, float, float]:
     """The unit quaternion (w, x, y, z) that turns the x axis onto ``direction`` (a node drawn
     along x in its own frame is then pointed by its pose, not by re-sent geometry)."""
     e = np.asarray(direction, float)
-    e = e / np.sqrt(e @ e)
+    e = e / vec3.norm(e.tolist())
     c = float(e[0])  # cos of the angle between x and e
     if c < -1.0 + 1e-12:
         return (0.0, 0.0, 0.0, 1.0)  # half a turn about z

@@ -54,6 +54,7 @@ from pathlib import Path
 from typing import Any
 
 from scenes.state import ExactResult, failed_result
+from scenes.workers import usable_cores
 
 __all__ = ["BACKGROUND", "STUDENT", "TIME_LIMIT", "WALL_FACTOR", "ExactPool", "cancel",
            "default_pool", "default_workers", "prefetch", "request", "shutdown"]
@@ -89,9 +90,7 @@ def default_workers() -> int:
     env = os.environ.get("K8_EXACT_WORKERS", "").strip()
     if env:
         return max(1, int(env))
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
-        os.cpu_count() or 1)
-    return max(1, cores - 1)
+    return max(1, usable_cores() - 1)
 
 
 # ----------------------------------------------------------------------------- worker side

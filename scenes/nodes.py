@@ -127,13 +127,9 @@ class Node:
 
     @property
     def name(self) -> str | None:
-        """The scene name the node is (or will be) created with, when its maker says it (a
-        :class:`Maker`, or a ``partial`` of a ``scene.add_*`` call with the name first)."""
-        name = getattr(self._create, "name", None)
-        if name is None:
-            args = getattr(self._create, "args", ())
-            name = args[0] if args else None
-        return name if isinstance(name, str) else None
+        """The scene name the node is (or will be) created with, when it is made by a
+        :class:`Maker` (as labels are); None otherwise."""
+        return self._create.name if isinstance(self._create, Maker) else None
 
     @property
     def handle(self) -> Any:

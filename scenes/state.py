@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench
+from kinematics import Analysis, WrenchAnalysis, analyze, analyze_wrench, vec3
 from kinematics.bodyset import slowest
 from kinematics.decimals import format_typable, without_round_off
 from kinematics.errors import ExpressionError, KinematicsError
@@ -309,7 +309,7 @@ def compute(state: State, body: Body | None) -> Results:
         if body is not None and axis is not None:
             found = body.min_speed_set(axis.point, axis.direction)
             w = analysis.omega
-            omega_norm = 0.0 if w is None else float(np.sqrt(w @ w))  # = np.linalg.norm(w)
+            omega_norm = 0.0 if w is None else vec3.norm(w.tolist())
             analysis = dataclasses.replace(analysis, min_speed_set=slowest(
                 found, axis.min_speed, omega_norm, analysis.points))
         return Results(state, analysis=analysis)

@@ -187,7 +187,7 @@ class View:
         when the browser reports the camera the server set, or one of its own."""
         self._leader_of: dict[Node, Node] = {}
         """Each label's leader line (:meth:`_leader_node`), once it has needed one."""
-        self._leader_thickness = 0.0
+        self._leader_style: dict[str, Any] = {}
         self._leader_memo: tuple[Projection, Viewport, dict[tuple[Label, Box], Any]] | None = None
         """The last update's leader lines by (label, box), for the camera and viewport they
         were drawn for (a drag step leaves most labels where they were)."""
@@ -422,7 +422,7 @@ class View:
         # Leader lines from labels set apart from what they name: one per label, made when
         # first needed, a child of its label (it moves with the label: nothing to send
         # while a drag carries the label along with what it names).
-        self._leader_thickness = 0.003 * t * L
+        self._leader_style = {"thickness": 0.003 * t * L}  # (shared by the leaders' makers)
         # Minimum-speed set: a thick segment, or a marker at the nearest body point.
         self.min_segment = self._lines(f"{root}_min_segment", GREEN, 0.03 * t * L)
         self.min_marker = self._sphere(f"{root}_min_marker", 1.5 * r_pt, GREEN)
@@ -967,8 +967,8 @@ class View:
         label's node, so that it moves with the label."""
         leader = self._leader_of.get(label)
         if leader is None and label.name is not None:
-            leader = Node(partial(self.scene.add_line_segments, f"{label.name}/leader",
-                                  thickness=self._leader_thickness), assign=fastprops.assign)
+            leader = Node(Maker(self.scene.add_line_segments, f"{label.name}/leader",
+                                self._leader_style), assign=fastprops.assign)
             leader.set(colors=LEADER)
             self._leader_of[label] = leader
         return leader

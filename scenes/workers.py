@@ -225,9 +225,14 @@ def exact_workers_each(processes: int) -> int:
     one (:func:`scenes.exact_jobs.default_workers`); N of them each taking that many would
     start N·(cores − 1) sympy processes, 60 MB or more each, competing for the cores that
     serve the students."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
-        os.cpu_count() or 1)
-    return max(1, (cores - processes) // max(processes, 1))
+    return max(1, (usable_cores() - processes) // max(processes, 1))
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity, where the system has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 def run_workers(command: Command, ports: Sequence[int], *, host: str,
